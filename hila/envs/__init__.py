@@ -1,0 +1,1 @@
+"""Small environments used to test and demonstrate the learners."""

@@ -1,0 +1,268 @@
+"""Dyna-Q: Q-learning plus planning with a learned model (Sutton 1990).
+
+Each real step does (Sutton 1990, Fig. "Dyna-Q"; Sutton & Barto 2018, section 8.2):
+
+1. direct RL: a Q-learning backup on the real transition
+   (:func:`hila.learners.q_learning_update`);
+2. model learning: count the transition in a :class:`TransitionModel`;
+3. planning: ``k`` times, pick a previously visited ``(s, a)`` uniformly at
+   random (with ``rng``) and apply an *expected-value* backup over the
+   estimated model::
+
+       Q(s, a) <- Q(s, a) + alpha * [R(s, a) + gamma * sum_s' P_c(s, a, s') max_a' Q(s', a') - Q(s, a)]
+
+   where ``R`` is the mean observed reward and ``P_c`` the probability of
+   moving to ``s'`` *without* the episode ending
+   (:meth:`TransitionModel.continuation_probabilities`).
+
+The original Dyna-Q replays one remembered sample per planning step; with a
+deterministic environment the two are identical, with a stochastic one the
+expected backup has no sampling noise.
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Union
+
+import numpy as np
+
+from hila.learners._tabular import (
+    add_at_pairs,
+    check_count,
+    check_real,
+    check_rng,
+    check_step_size,
+    check_table,
+    check_unit,
+    common_shape,
+    index_batch,
+    state_rows,
+)
+from hila.learners.q_learning import q_learning_update
+from hila.learners.transition_model import TransitionModel
+from hila.schedules import Schedule, as_schedule
+from hila.selection import epsilon_greedy
+
+__all__ = ["expected_q_backup", "dyna_q_planning", "DynaQLearner"]
+
+
+def expected_q_backup(
+    Q: np.ndarray,
+    s: Union[int, np.ndarray],
+    a: Union[int, np.ndarray],
+    expected_reward: Union[float, np.ndarray],
+    continuation_probs: np.ndarray,
+    alpha: float,
+    gamma: float,
+) -> Union[float, np.ndarray]:
+    """Expected-value Q backup over a model, in place.
+
+    ``Q[s, a] += alpha * (R + gamma * sum_s' P_c[s'] * max_a' Q[s', a'] - Q[s, a])``
+
+    Batched like :func:`hila.learners.q_learning_update`: all targets from the
+    table before the update, duplicates of ``(s, a)`` accumulate.
+
+    Parameters
+    ----------
+    Q : numpy.ndarray, float, shape (S, A)
+        Action values, updated in place.
+    s, a : int or int array, shape (B,)
+        Pairs to back up.
+    expected_reward : float or array, shape (B,)
+        Model reward ``R(s, a)``.
+    continuation_probs : numpy.ndarray, shape (S,) or (B, S)
+        ``P(s', not done | s, a)``: non-negative, each row sums to at most 1.
+    alpha : float
+        Step size in (0, 1].
+    gamma : float
+        Discount in [0, 1].
+
+    Returns
+    -------
+    float or numpy.ndarray, shape (B,)
+        TD errors before the update.
+    """
+    check_table("Q", Q, 2)
+    alpha = check_step_size("alpha", alpha)
+    gamma = check_unit("gamma", gamma)
+    n_states, n_actions = Q.shape
+    s = index_batch("s", s, n_states)
+    a = index_batch("a", a, n_actions)
+    shape = common_shape(s=s, a=a)
+    reward = np.asarray(expected_reward, dtype=np.float64)
+    probs = np.asarray(continuation_probs, dtype=np.float64)
+    if reward.shape != shape:
+        raise ValueError(f"expected_reward must have shape {shape}, got {reward.shape}")
+    if probs.shape != shape + (n_states,):
+        raise ValueError(
+            f"continuation_probs must have shape {shape + (n_states,)}, got {probs.shape}"
+        )
+    if not (np.isfinite(reward).all() and np.isfinite(probs).all()):
+        raise ValueError("expected_reward and continuation_probs must be finite")
+    if (probs < 0).any() or (probs.sum(axis=-1) > 1.0 + 1e-9).any():
+        raise ValueError("continuation_probs rows must be non-negative and sum to at most 1")
+    s1, a1, reward1 = np.atleast_1d(s, a, reward)
+    probs1 = probs.reshape(-1, n_states)
+    target = reward1 + gamma * (probs1 @ Q.max(axis=1))
+    td = target - Q[s1, a1]
+    add_at_pairs(Q, s1, a1, alpha * td)
+    return float(td[0]) if not shape else td
+
+
+def dyna_q_planning(
+    Q: np.ndarray,
+    model: TransitionModel,
+    planning_steps: int,
+    alpha: float,
+    gamma: float,
+    rng: np.random.Generator,
+    batch_size: int = 1,
+) -> int:
+    """Planning phase of Dyna-Q: ``planning_steps`` rounds of model backups.
+
+    Each round draws ``batch_size`` pairs uniformly (with replacement) from the
+    pairs ``model.visited`` and applies :func:`expected_q_backup` to them
+    together; rounds run one after another, so with ``batch_size = 1`` this is
+    Sutton's sequential planning loop.
+
+    Parameters
+    ----------
+    Q : numpy.ndarray, shape (S, A)
+        Updated in place.
+    model : TransitionModel
+        Model with ``S`` states and ``A`` actions.
+    planning_steps : int
+        Number of rounds ``k >= 0``.
+    alpha, gamma : float
+        Step size (0, 1] and discount [0, 1].
+    rng : numpy.random.Generator
+        Chooses the pairs.
+    batch_size : int
+        Pairs per round (>= 1).
+
+    Returns
+    -------
+    int
+        Number of backups done (0 if no pair has been visited yet).
+    """
+    check_table("Q", Q, 2)
+    if not isinstance(model, TransitionModel):
+        raise TypeError(f"model must be a TransitionModel, got {type(model).__name__}")
+    if Q.shape != (model.n_states, model.n_actions):
+        raise ValueError(
+            f"Q has shape {Q.shape} but the model has {(model.n_states, model.n_actions)}"
+        )
+    planning_steps = check_count("planning_steps", planning_steps, minimum=0)
+    batch_size = check_count("batch_size", batch_size)
+    check_rng(rng)
+    candidates = np.flatnonzero(model.visited)
+    if candidates.size == 0 or planning_steps == 0:
+        return 0
+    for _ in range(planning_steps):
+        flat = candidates[rng.integers(candidates.size, size=batch_size)]
+        s, a = np.divmod(flat, model.n_actions)
+        expected_q_backup(
+            Q,
+            s,
+            a,
+            model.expected_reward(s, a),
+            model.continuation_probabilities(s, a),
+            alpha,
+            gamma,
+        )
+    return planning_steps * batch_size
+
+
+class DynaQLearner:
+    """Dyna-Q learner (Sutton 1990) with an estimated count model.
+
+    ``update`` runs direct Q-learning on the real transition(s), counts them in
+    ``self.model``, then ``planning_steps`` planning rounds of ``B`` model
+    backups each (``B`` = the batch size of the real update; so ``k`` backups
+    per real transition).
+
+    Parameters
+    ----------
+    n_states, n_actions : int
+        Table size (>= 1).
+    alpha : float
+        Step size in (0, 1].
+    gamma : float
+        Discount in [0, 1].
+    epsilon : float or callable
+        Exploration probability, or a schedule evaluated at ``n_updates``.
+    planning_steps : int
+        ``k >= 0`` planning backups per real transition.
+    rng : numpy.random.Generator
+        Source of randomness (acting and choosing planning pairs).
+    model : TransitionModel, optional
+        Start from this model (e.g. ``TransitionModel.from_exact(P, R)``);
+        default a new empty count model. An exact model is not updated.
+    initial_value : float
+        Initial ``Q[s, a]``.
+    """
+
+    def __init__(
+        self,
+        n_states: int,
+        n_actions: int,
+        *,
+        alpha: float,
+        gamma: float,
+        epsilon: Union[float, Schedule],
+        planning_steps: int,
+        rng: np.random.Generator,
+        model: Optional[TransitionModel] = None,
+        initial_value: float = 0.0,
+    ) -> None:
+        n_states = check_count("n_states", n_states)
+        n_actions = check_count("n_actions", n_actions)
+        self.alpha = check_step_size("alpha", alpha)
+        self.gamma = check_unit("gamma", gamma)
+        self.epsilon = as_schedule(epsilon, "epsilon")
+        self.planning_steps = check_count("planning_steps", planning_steps, minimum=0)
+        self.rng = check_rng(rng)
+        if model is None:
+            model = TransitionModel(n_states, n_actions)
+        elif not isinstance(model, TransitionModel):
+            raise TypeError(f"model must be a TransitionModel, got {type(model).__name__}")
+        elif (model.n_states, model.n_actions) != (n_states, n_actions):
+            raise ValueError(
+                f"model has {(model.n_states, model.n_actions)} states/actions, "
+                f"expected {(n_states, n_actions)}"
+            )
+        self.model = model
+        self.Q = np.full((n_states, n_actions), check_real("initial_value", initial_value))
+        self.n_updates = 0
+        self.n_planning_backups = 0
+
+    def act(self, state: Union[int, np.ndarray], *, explore: bool = True) -> Union[int, np.ndarray]:
+        """Epsilon-greedy action(s) for ``state`` (int -> int, (B,) -> (B,))."""
+        epsilon = self.epsilon(self.n_updates) if explore else 0.0
+        return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
+
+    def update(
+        self,
+        state: Union[int, np.ndarray],
+        action: Union[int, np.ndarray],
+        reward: Union[float, np.ndarray],
+        next_state: Union[int, np.ndarray],
+        done: Union[bool, np.ndarray],
+    ) -> Union[float, np.ndarray]:
+        """Direct Q-learning, model update, then planning; return the real TD error(s)."""
+        td = q_learning_update(
+            self.Q, state, action, reward, next_state, done, self.alpha, self.gamma
+        )
+        if not self.model.exact:
+            self.model.observe(state, action, reward, next_state, done)
+        self.n_planning_backups += dyna_q_planning(
+            self.Q,
+            self.model,
+            self.planning_steps,
+            self.alpha,
+            self.gamma,
+            self.rng,
+            batch_size=int(np.size(state)),
+        )
+        self.n_updates += 1
+        return td

@@ -1,0 +1,222 @@
+"""HILA steps (5), (6) and (8): weights W_i(t), effective rewards, team objective.
+
+Source: "A Hybrid Intelligent Learning Algorithm in MAS", section 3.2:
+
+(5) "Agent_i figures out W_i(t) according to H(t) and H'(t), where W_i(t)
+    denotes the weight associated with Agent_i relative to the whole system at
+    time t and it satisfies sum_i W_i(t) = 1";
+(6) "r_i(t) = W_i(t) * R(t)";
+(8) "maximize sum_i W_i(t) sum_j gamma^j r_i(t)".
+
+The paper does not say how W follows from H and H'.  The reading taken here
+(``docs/paper-map.md``, step 5):
+
+    I      = max(H, H^T) with I[i, i] = 1              (fuzzy union, self = 1)
+    rho_i  = max_k (I o H')[i, k] = max_k max_j T(I[i, j], H'[j, k])
+    W_i    = rho_i / sum_l rho_l      (uniform 1/n if every rho_i = 0)
+
+with ``T = min`` (max-min composition, default) or ``T = product``.  ``rho_i`` is
+the degree to which agent i is relevant to some team target, either directly
+(``j = i``: its own target relation) or through an agent it interacts with
+(``j != i``: the interaction counts whoever initiated it, hence the union of
+``H`` and its transpose).  In passing (section 4.1), the holder's row of H
+holds his pass probabilities and the holder is the agent most related to the
+global target, so the holder gets ``rho_h = H'_h`` and the receiver
+``rho_r = max(min(H[h, r], H'_h), H'_r)``: "the weights connected to the
+controlling-ball player and the receiving teammate Agent_i are relatively larger".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hila.fuzzy import COMPOSITIONS, check_H, check_H_prime
+
+__all__ = [
+    "interaction_closure",
+    "relevance",
+    "normalize_weights",
+    "weights",
+    "effective_rewards",
+    "discounted_returns",
+    "team_objective",
+]
+
+
+def interaction_closure(H: np.ndarray) -> np.ndarray:
+    """Symmetrised interaction relation ``I = max(H, H^T)`` with unit diagonal.
+
+    Parameters
+    ----------
+    H : numpy.ndarray, shape (n, n)
+        Interaction matrix H(t), entries in [0, 1] (not re-validated here).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+        ``I[i, j] = max(H[i, j], H[j, i])`` for ``i != j``, ``I[i, i] = 1``.
+    """
+    I = np.maximum(H, H.T)
+    np.fill_diagonal(I, 1.0)
+    return I
+
+
+def relevance(H: np.ndarray, H_prime: np.ndarray, composition: str = "maxmin",
+              *, validate: bool = True) -> np.ndarray:
+    """Relevance ``rho_i`` of each agent to the team's targets.
+
+    ``rho_i = max_k max_j T(I[i, j], H'[j, k])`` with ``I = interaction_closure(H)``
+    and ``T = min`` (``composition="maxmin"``) or ``T = product`` (``"maxprod"``).
+
+    Parameters
+    ----------
+    H : numpy.ndarray, shape (n, n)
+    H_prime : numpy.ndarray, shape (n, m)
+    composition : {"maxmin", "maxprod"}
+    validate : bool
+        Check shapes and that entries are in [0, 1] (``ValueError`` otherwise).
+        The cycle passes ``False`` for matrices it maintains itself.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,), values in [0, 1]
+    """
+    if validate:
+        H = check_H(H)
+        H_prime = check_H_prime(H_prime, n_agents=H.shape[0])
+    I = interaction_closure(H)
+    if composition == "maxmin":
+        # max over targets commutes with max over j: fold it in first (cheaper).
+        return np.minimum(I, H_prime.max(axis=1)[None, :]).max(axis=1)
+    if composition == "maxprod":
+        return (I * H_prime.max(axis=1)[None, :]).max(axis=1)
+    raise ValueError(f"composition must be one of {COMPOSITIONS}, got {composition!r}")
+
+
+def normalize_weights(rho: np.ndarray) -> np.ndarray:
+    """Normalise non-negative relevances to weights on the simplex.
+
+    ``W_i = rho_i / sum_l rho_l``; if every ``rho_i`` is 0 the weights are uniform
+    ``1/n`` (no agent is related to any target yet: nobody is favoured).
+
+    Parameters
+    ----------
+    rho : numpy.ndarray, shape (n,)
+        Finite, non-negative.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,), ``W >= 0``, ``W.sum() == 1``
+    """
+    rho = np.asarray(rho, dtype=np.float64)
+    if rho.ndim != 1 or rho.size == 0:
+        raise ValueError(f"rho must be a non-empty 1-d array, got shape {rho.shape}")
+    if not np.all(np.isfinite(rho)) or rho.min() < 0.0:
+        raise ValueError("rho must be finite and non-negative")
+    total = rho.sum()
+    if total <= 0.0:
+        return np.full(rho.shape, 1.0 / rho.size)
+    return rho / total
+
+
+def weights(H: np.ndarray, H_prime: np.ndarray, composition: str = "maxmin",
+            *, validate: bool = True) -> np.ndarray:
+    """HILA step (5): the weights ``W_i(t)`` of the agents relative to the whole system.
+
+    ``W = normalize_weights(relevance(H, H_prime, composition))``.
+
+    Parameters
+    ----------
+    H : numpy.ndarray, shape (n, n)
+    H_prime : numpy.ndarray, shape (n, m)
+    composition : {"maxmin", "maxprod"}
+    validate : bool
+        Validate ``H`` and ``H_prime`` (see :func:`relevance`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,), on the simplex
+    """
+    rho = relevance(H, H_prime, composition, validate=validate)
+    if validate:
+        return normalize_weights(rho)
+    total = rho.sum()  # rho in [0, 1] by construction
+    return rho / total if total > 0.0 else np.full(rho.shape, 1.0 / rho.size)
+
+
+def effective_rewards(W: np.ndarray, R: float) -> np.ndarray:
+    """HILA step (6): effective reinforcement ``r_i(t) = W_i(t) * R(t)``.
+
+    Parameters
+    ----------
+    W : numpy.ndarray, shape (n,)
+    R : float
+        The external reinforcement signal of step (4).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,); sums to ``R`` when W is on the simplex
+    """
+    R = float(R)
+    if not np.isfinite(R):
+        raise ValueError(f"R must be a finite number, got {R!r}")
+    return np.asarray(W, dtype=np.float64) * R
+
+
+def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
+    """Discounted sums ``G_i(t) = sum_{j>=0} gamma^j r_i(t + j)`` over a finite history.
+
+    Computed backwards: ``G(T-1) = r(T-1)``, ``G(t) = r(t) + gamma * G(t+1)``.
+
+    Parameters
+    ----------
+    rewards : numpy.ndarray, shape (T, n)
+        ``rewards[t, i] = r_i(t)``.
+    gamma : float
+        Discount factor in [0, 1].
+
+    Returns
+    -------
+    numpy.ndarray, shape (T, n)
+    """
+    r = np.asarray(rewards, dtype=np.float64)
+    if r.ndim != 2:
+        raise ValueError(f"rewards must have shape (T, n_agents), got {r.shape}")
+    if not (0.0 <= gamma <= 1.0):
+        raise ValueError(f"gamma must be in [0, 1], got {gamma!r}")
+    G = np.empty_like(r)
+    acc = np.zeros(r.shape[1])
+    for t in range(r.shape[0] - 1, -1, -1):
+        acc = r[t] + gamma * acc
+        G[t] = acc
+    return G
+
+
+def team_objective(W_history: np.ndarray, reward_history: np.ndarray,
+                   gamma: float) -> np.ndarray:
+    """HILA step (8): the system's total return ``J(t) = sum_i W_i(t) sum_j gamma^j r_i(t+j)``.
+
+    The paper writes ``sum_i W_i(t) sum_{j=0}^inf gamma_j r_i(t)``; read with the
+    index on the reward, ``r_i(t + j)``, and ``gamma_j = gamma^j`` (the usual
+    discounted return), truncated at the end of the recorded history.
+
+    Parameters
+    ----------
+    W_history : numpy.ndarray, shape (T, n)
+        ``W_history[t] = W(t)``.
+    reward_history : numpy.ndarray, shape (T, n)
+        ``reward_history[t, i] = r_i(t)``, the effective rewards of step (6).
+    gamma : float
+        Discount factor in [0, 1] ("usually ... slightly smaller than 1.0").
+
+    Returns
+    -------
+    numpy.ndarray, shape (T,)
+        ``J(t)`` for every recorded ``t``; ``J[0]`` is the objective from the start.
+    """
+    W = np.asarray(W_history, dtype=np.float64)
+    r = np.asarray(reward_history, dtype=np.float64)
+    if W.shape != r.shape or W.ndim != 2:
+        raise ValueError(f"W_history and reward_history must both have shape (T, n_agents), "
+                         f"got {W.shape} and {r.shape}")
+    return (W * discounted_returns(r, gamma)).sum(axis=1)

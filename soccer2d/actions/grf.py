@@ -1,0 +1,157 @@
+"""Google Research Football's default discrete action set (19 actions).
+
+GRF (Kurach et al. 2019, ``gfootball/env/football_action_set.py``) names its
+default set ``action_set_v1``: idle, eight directions, long / high / short
+pass, shot, sprint, release_direction, release_sprint, sliding, dribble,
+release_dribble. The coordination paper says 21 actions; GRF's ``v2`` set
+adds ``builtin_ai`` (20), and the count of 21 matches no released default set,
+so we implement the 19 of ``v1`` and record the difference in
+``docs/paper-map.md``.
+
+As in GRF, direction, sprint and dribble are *sticky*: a direction action
+keeps the player running that way until ``release_direction`` or another
+direction; ``idle`` changes nothing. "Top" is +y (the upper touchline in our
+rendering). Passes pick the teammate best aligned with the player's running
+direction (his facing when standing): short passes prefer near teammates and
+roll; long passes prefer far teammates and roll; high passes are lofted.
+A shot aims just inside the post on the side away from the keeper. Keepers
+catch automatically, as in GRF. Kick actions do nothing unless the player
+can kick the ball (see :mod:`soccer2d.physics`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..controls import Controls
+from .._jit import jit
+from ..physics import Geometry
+from ..state import WorldState
+
+ACTION_NAMES = (
+    "idle", "left", "top_left", "top", "top_right", "right", "bottom_right", "bottom",
+    "bottom_left", "long_pass", "high_pass", "short_pass", "shot", "sprint",
+    "release_direction", "release_sprint", "sliding", "dribble", "release_dribble",
+)
+N_ACTIONS = len(ACTION_NAMES)
+IDLE, LONG_PASS, HIGH_PASS, SHORT_PASS, SHOT = 0, 9, 10, 11, 12
+SPRINT, RELEASE_DIRECTION, RELEASE_SPRINT, SLIDING, DRIBBLE, RELEASE_DRIBBLE = 13, 14, 15, 16, 17, 18
+
+_S = np.sqrt(0.5)
+#: Unit vector of each action (zero for non-direction actions).
+DIRECTIONS = np.zeros((N_ACTIONS, 2))
+DIRECTIONS[1:9] = [(-1, 0), (-_S, _S), (0, 1), (_S, _S), (1, 0), (_S, -_S), (0, -1), (-_S, -_S)]
+_IS_DIR = np.zeros(N_ACTIONS, dtype=bool)
+_IS_DIR[1:9] = True
+
+
+def validate(actions: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Check a (B, N) integer array of GRF actions; return it as int64."""
+    a = np.asarray(actions)
+    if a.shape != shape:
+        raise ValueError(f"GRF actions must have shape {shape} (envs, controlled players), "
+                         f"got {a.shape}")
+    if a.dtype.kind not in "iu":
+        if a.dtype.kind == "f" and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
+            a = a.astype(np.int64)
+        else:
+            raise TypeError(f"GRF actions must be integers in [0, {N_ACTIONS - 1}], "
+                            f"got dtype {a.dtype}")
+    if a.size and (a.min() < 0 or a.max() >= N_ACTIONS):
+        raise ValueError(f"GRF actions must be in [0, {N_ACTIONS - 1}] ({', '.join(ACTION_NAMES)}), "
+                         f"got values in [{a.min()}, {a.max()}]")
+    return a.astype(np.int64, copy=False)
+
+
+@jit
+def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_state, dribble_state,
+                team, is_gk, directions, is_dir, goal_half_width, half_length, ball_decay, dt,
+                max_kick, loft_k, move, sprint, dribble, face, kick, kick_vel, kick_loft,
+                tackle, catch):
+    B, N = actions.shape
+    P = pos.shape[1]
+    for b in range(B):
+        for m in range(N):
+            a = actions[b, m]
+            p = players[m]
+            n = cols[m]   # the column of the output controls
+            # Sticky direction, sprint and dribble.
+            if is_dir[a]:
+                sticky_dir[b, p, 0], sticky_dir[b, p, 1] = directions[a, 0], directions[a, 1]
+            elif a == RELEASE_DIRECTION:
+                sticky_dir[b, p, 0], sticky_dir[b, p, 1] = 0.0, 0.0
+            sx, sy = sticky_dir[b, p, 0], sticky_dir[b, p, 1]
+            move[b, n, 0], move[b, n, 1] = sx, sy
+            face[b, n, 0], face[b, n, 1] = sx, sy
+            sprint[b, n] = (sprint_state[b, p] or a == SPRINT) and a != RELEASE_SPRINT
+            dribble[b, n] = (dribble_state[b, p] or a == DRIBBLE) and a != RELEASE_DRIBBLE
+            tackle[b, n] = a == SLIDING
+            catch[b, n] = is_gk[p]
+            if a < LONG_PASS or a > SHOT:
+                continue
+            kick[b, n] = True
+            px, py = pos[b, p, 0], pos[b, p, 1]
+            if a == SHOT:
+                # Just inside the post away from the opposing keeper (if any).
+                gx = half_length if team[p] == 0 else -half_length
+                gk_y = 0.0
+                for j in range(P):
+                    if is_gk[j] and team[j] != team[p]:
+                        gk_y = pos[b, j, 1]
+                        break
+                ty = -(goal_half_width - 0.6) if gk_y > py else goal_half_width - 0.6
+                dx, dy = gx - px, ty - py
+                d = np.sqrt(dx * dx + dy * dy)
+                kick_vel[b, n, 0], kick_vel[b, n, 1] = dx / d * max_kick, dy / d * max_kick
+                continue
+            # Pass: the teammate best aligned with the running direction (facing when still).
+            ax, ay = (sx, sy) if (sx != 0.0 or sy != 0.0) else (facing[b, p, 0], facing[b, p, 1])
+            far = a == LONG_PASS or a == HIGH_PASS
+            best, tx, ty = -np.inf, px + ax * 20.0, py + ay * 20.0
+            for j in range(P):
+                if j == p or team[j] != team[p]:
+                    continue
+                rx, ry = pos[b, j, 0] - px, pos[b, j, 1] - py
+                dist = np.sqrt(rx * rx + ry * ry)
+                cosang = (rx * ax + ry * ay) / max(dist, 1e-6)
+                if cosang <= -0.2:
+                    continue
+                score = cosang + (dist / 60.0 if far else -dist / 40.0)
+                if score > best:
+                    best = score
+                    tx, ty = pos[b, j, 0] + vel[b, j, 0] * 0.6, pos[b, j, 1] + vel[b, j, 1] * 0.6
+            dx, dy = tx - px, ty - py
+            dist = np.sqrt(dx * dx + dy * dy)
+            ux, uy = (dx / dist, dy / dist) if dist > 1e-9 else (0.0, 0.0)
+            if a == HIGH_PASS:
+                v = np.sqrt(dist / (max(loft_k, 1e-9) * dt))
+                kick_loft[b, n] = True
+            else:
+                v = dist * (1.0 - ball_decay) / dt + (5.0 if a == LONG_PASS else 3.0)
+            v = min(v, max_kick)
+            kick_vel[b, n, 0], kick_vel[b, n, 1] = ux * v, uy * v
+
+
+def grf_controls(s: WorldState, geo: Geometry, players: np.ndarray, actions: np.ndarray) -> Controls:
+    """Controls (B, N) for ``players`` (N,) taking validated GRF ``actions`` (B, N).
+
+    Updates the sticky direction of those players in ``s.sticky_dir``
+    (``s.sprint`` and ``s.dribble`` are read as the modes in force; the
+    physics stores the new ones). Pass speeds follow :mod:`soccer2d.kicking`.
+    """
+    B, N = actions.shape
+    c = Controls.idle(B, N)
+    grf_controls_into(s, geo, players, actions, c, np.arange(N))
+    return c
+
+
+def grf_controls_into(s: WorldState, geo: Geometry, players: np.ndarray, actions: np.ndarray,
+                      out: Controls, cols: np.ndarray) -> None:
+    """Write the controls of ``players`` into columns ``cols`` of ``out`` (which must be idle there)."""
+    ph = geo.physics
+    c = out
+    _grf_kernel(actions, players, cols, s.pos, s.vel, s.facing, s.sticky_dir, s.sprint, s.dribble,
+                geo.team, geo.is_gk, DIRECTIONS, _IS_DIR, geo.pitch.goal_width / 2.0,
+                geo.pitch.half_length, ph.ball_decay, ph.dt, ph.max_kick_speed,
+                ph.loft_steps_per_mps, c.move, c.sprint, c.dribble, c.face, c.kick, c.kick_vel,
+                c.kick_loft, c.tackle, c.catch)

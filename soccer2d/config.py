@@ -1,0 +1,217 @@
+"""Configuration of the continuous world: the pitch and the physics constants.
+
+Units are metres, seconds and metres per second. The origin is the centre
+spot; ``x`` runs along the length of the pitch towards the right-hand goal,
+``y`` across it towards the upper touchline. Team 0 ("left") defends the goal
+at ``x = -length / 2`` and attacks the one at ``x = +length / 2``.
+
+Every field is validated on construction; an unknown key passed through
+:func:`make_config` raises :class:`KeyError` naming the allowed keys.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+from typing import Any, Mapping
+
+
+def _positive(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def _probability(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    if not (0.0 <= value <= 1.0):
+        raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
+
+
+@dataclass(frozen=True)
+class PitchConfig:
+    """Geometry of the pitch (FIFA defaults).
+
+    Attributes
+    ----------
+    length, width : float
+        Pitch size between the lines (105 x 68 m).
+    goal_width : float
+        Distance between the posts (7.32 m).
+    penalty_depth, penalty_width : float
+        Penalty area: 16.5 m deep from the goal line, 40.32 m wide.
+    margin : float
+        How far beyond the lines players may run (the ball is out of play as
+        soon as it crosses a line; players are held inside ``lines + margin``).
+    """
+
+    length: float = 105.0
+    width: float = 68.0
+    goal_width: float = 7.32
+    penalty_depth: float = 16.5
+    penalty_width: float = 40.32
+    margin: float = 3.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            _positive(f.name, getattr(self, f.name))
+        if self.goal_width >= self.width:
+            raise ValueError(f"goal_width ({self.goal_width}) must be < width ({self.width})")
+        if self.penalty_width >= self.width or self.penalty_depth >= self.length / 2:
+            raise ValueError("the penalty area must fit inside one half of the pitch")
+
+    @property
+    def half_length(self) -> float:
+        return self.length / 2.0
+
+    @property
+    def half_width(self) -> float:
+        return self.width / 2.0
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Physics constants. See :mod:`soccer2d.physics` for how each one is used.
+
+    Attributes
+    ----------
+    dt : float
+        Length of one step (0.1 s).
+    accel, sprint_accel : float
+        Player acceleration (m/s^2) at full dash power, normal and sprinting.
+    top_speed, sprint_top_speed, dribble_top_speed : float
+        Speed caps (m/s): normal, sprinting, and while the ``dribble`` mode is on.
+    player_decay : float
+        Per-step factor on a player's velocity before the new acceleration is
+        added; with no command, speed only decays.
+    ball_decay, ball_air_decay : float
+        Per-step factor on the speed of a rolling / airborne ball.
+    ball_stop_speed : float
+        A rolling ball slower than this stops.
+    max_kick_speed : float
+        Ball speed (m/s) of a kick at full power.
+    kick_noise_deg : float
+        Standard deviation (degrees) of the angular noise of a full-power kick;
+        scaled linearly with power. Off when ``noise`` is False.
+    kickable_radius : float
+        A player can kick a free ball within this distance.
+    control_radius : float
+        A free, grounded ball within this distance can be collected.
+    trap_speed : float
+        A free ball slower than this is collected for sure; a faster one is
+        intercepted with probability ``intercept_prob`` per step in reach.
+    intercept_prob, tackle_prob, sliding_prob, catch_prob : float
+        Per-step probabilities of an interception, a standing tackle, a
+        sliding tackle and a goalkeeper's catch (see ``noise``).
+    tackle_radius, sliding_radius, catch_radius : float
+        Reach (m) of a standing tackle, a sliding tackle and a keeper's catch.
+    dribble_tackle_factor : float
+        Multiplies ``tackle_prob`` against a player in dribble mode.
+    sliding_stun_steps : int
+        Steps a player cannot move after a sliding tackle.
+    kick_cooldown_steps : int
+        Steps after a kick during which the kicker cannot touch the ball again.
+    dribble_offset : float
+        Distance of the ball in front of the dribbler's feet.
+    loft_steps_per_mps : float
+        A lofted kick stays airborne (cannot be collected or intercepted,
+        only caught by a keeper) for ``loft_steps_per_mps * speed`` steps.
+    landing_factor : float
+        A lofted ball keeps this fraction of its speed when it lands.
+    noise : bool
+        With ``noise`` on, kicks get angular noise and each contest (tackle,
+        interception, catch) succeeds with its probability in each step. With
+        ``noise`` off the physics is deterministic: a player's pressure
+        accumulates ``p`` per step in reach and the contest succeeds when it
+        reaches 1 (the same expected ``1/p`` steps, without randomness).
+    """
+
+    dt: float = 0.1
+    accel: float = 6.0
+    sprint_accel: float = 9.0
+    top_speed: float = 6.0
+    sprint_top_speed: float = 8.5
+    dribble_top_speed: float = 4.5
+    player_decay: float = 0.9
+    ball_decay: float = 0.95
+    ball_air_decay: float = 0.99
+    ball_stop_speed: float = 0.2
+    max_kick_speed: float = 30.0
+    kick_noise_deg: float = 4.0
+    kickable_radius: float = 1.0
+    control_radius: float = 1.0
+    trap_speed: float = 14.0
+    intercept_prob: float = 0.35
+    tackle_radius: float = 1.2
+    tackle_prob: float = 0.2
+    dribble_tackle_factor: float = 0.5
+    sliding_radius: float = 2.5
+    sliding_prob: float = 0.6
+    sliding_stun_steps: int = 8
+    catch_radius: float = 2.0
+    catch_prob: float = 0.8
+    kick_cooldown_steps: int = 3
+    dribble_offset: float = 0.5
+    loft_steps_per_mps: float = 0.4
+    landing_factor: float = 0.3
+    noise: bool = True
+
+    def __post_init__(self) -> None:
+        probs = {"intercept_prob", "tackle_prob", "sliding_prob", "catch_prob",
+                 "dribble_tackle_factor", "landing_factor"}
+        decays = {"player_decay", "ball_decay", "ball_air_decay"}
+        ints = {"sliding_stun_steps", "kick_cooldown_steps"}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "noise":
+                if not isinstance(v, bool):
+                    raise TypeError(f"noise must be a bool, got {type(v).__name__}")
+            elif f.name in probs or f.name in decays:
+                _probability(f.name, v)
+            elif f.name in ints:
+                if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                    raise ValueError(f"{f.name} must be an integer >= 0, got {v!r}")
+            elif f.name in {"kick_noise_deg", "loft_steps_per_mps", "ball_stop_speed"}:
+                if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                    raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
+            else:
+                _positive(f.name, v)
+        if self.top_speed > self.sprint_top_speed:
+            raise ValueError("top_speed must be <= sprint_top_speed")
+
+
+def _split(cls: type, overrides: Mapping[str, Any]) -> tuple[Any, dict[str, Any]]:
+    names = {f.name for f in fields(cls)}
+    mine = {k: v for k, v in overrides.items() if k in names}
+    rest = {k: v for k, v in overrides.items() if k not in names}
+    return cls(**mine), rest
+
+
+def make_config(**overrides: Any) -> tuple[PitchConfig, PhysicsConfig]:
+    """Build a (pitch, physics) pair from flat keyword overrides.
+
+    Raises
+    ------
+    KeyError
+        If a key belongs to neither config; the message lists the allowed keys.
+    """
+    pitch, rest = _split(PitchConfig, overrides)
+    physics, rest = _split(PhysicsConfig, rest)
+    if rest:
+        allowed = sorted(f.name for f in fields(PitchConfig)) + sorted(
+            f.name for f in fields(PhysicsConfig))
+        raise KeyError(f"unknown configuration key(s) {sorted(rest)}; allowed: {allowed}")
+    return pitch, physics
+
+
+def config_keys() -> list[str]:
+    """All keys accepted by :func:`make_config`."""
+    return [f.name for f in fields(PitchConfig)] + [f.name for f in fields(PhysicsConfig)]
+
+
+def replace(config: Any, **changes: Any) -> Any:
+    """A copy of a config with some fields changed (validated again)."""
+    return dataclasses.replace(config, **changes)
