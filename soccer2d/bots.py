@@ -35,8 +35,9 @@ Defender
     within ``SLIDE_DIST`` and the carrier is goal-side of him (nearer to his
     goal) or within ``DANGER_DIST`` of it. Otherwise hold a line between
     the ball and his goal: ``goal + unit(ball - goal) * depth``,
-    ``depth = clip(0.45 |ball - goal|, 6, 30)`` but at least 3 m short of
-    the ball, shifted across by half his home ``y``.
+    ``depth = min(clip(0.45 |ball - goal|, 6, 30), max(|ball - goal| - 3, 2))``
+    (so he stays 3 m goal-side of the ball), shifted across by half his home
+    ``y``. With the ball a defender plays the midfielder's rule (range 20 m).
 Midfielder / forward
     With the ball: shoot at the goal point (centre, near or far post) with
     the clearest lane when within the shooting range (forward 22 m,
@@ -50,6 +51,12 @@ Midfielder / forward
     shifted by ``(0.5 ball_x, 0.3 ball_y)``, plus ``ADVANCE`` (forward 8 m,
     midfielder 4 m) towards the opponent goal when his team has the ball,
     held 2 m inside the lines.
+
+Implementation: the rules for the ball owner are computed for the owner of
+each env only (one per env); a block of rules (shooting lanes, passing
+options, interception paths, the keeper's reaction) runs only if some env
+needs it, so an env's controls never depend on the other envs. Vectors are
+complex numbers internally (see :mod:`soccer2d.skills`).
 """
 
 from __future__ import annotations
@@ -62,7 +69,7 @@ from . import goalkeeping as gk
 from .controls import Controls
 from .physics import Geometry
 from .skills import (KIND_DRIBBLE, KIND_KICK, KIND_SEEK, POST_INSET, _assemble, _c,
-                     _check_players, _cunit, _intercept_c, _pass_c)
+                     _check_players, _cunit, _intercept_pairs, _pass_c)
 from .state import DEFENDER, FORWARD, GOALKEEPER, WorldState
 
 PASS_MIN, PASS_MAX = 4.0, 35.0
@@ -119,8 +126,7 @@ class _Consts:
         self.out_pen = np.where(self.out_by_team, 0.0, inf)                  # (2, P)
         self.def_pen = np.where(self.def_by_team, 0.0, inf)
         self.opp_pen = np.where(self.opp_mask, 0.0, inf)                     # (N, P)
-        self.gk_pen = np.where(self.is_gk, -inf, 1e-9)                       # (N,)
-        self.nondef_pen = np.where(self.is_def, 1e-9, -inf)
+        self.outfield = ~self.is_gk
         self.def_shift = 0.5j * self.home.imag
         self.mixed = int(self.any_att) + int(self.any_def) + int(self.any_gk) > 1
         self.lim_x = self.L - 2.0
@@ -191,7 +197,7 @@ def bot_controls(state: WorldState, geo: Geometry, players: np.ndarray,
     d_ball = d_ball_all[:, p]
     # the team's nearest outfield player (additive masks: 0 or inf)
     tmin = (d_ball_all[:, None, :] + C.out_pen).min(-1)               # (B, 2)
-    active = d_ball <= tmin[:, C.team] + C.gk_pen                     # never a keeper
+    active = (d_ball <= tmin[:, C.team] + 1e-9) & C.outfield          # never a keeper
 
     # ---- default positions
     target = me
@@ -199,15 +205,17 @@ def bot_controls(state: WorldState, geo: Geometry, players: np.ndarray,
         sup = C.home + (bz.real * 0.5 + bz.imag * 0.3j)[:, None]
         if not owned.all() or not (owner_team == -1).all():
             sup = sup + np.where(team_has, C.advance, 0.0)
-        sup = np.clip(sup.real, -C.lim_x, C.lim_x) + 1j * np.clip(sup.imag, -C.lim_y, C.lim_y)
+        sup = (np.minimum(np.maximum(sup.real, -C.lim_x), C.lim_x)
+               + 1j * np.minimum(np.maximum(sup.imag, -C.lim_y), C.lim_y))
         target = np.where(C.is_att, sup, target) if C.mixed else sup
     if C.any_def:
         dmin = (d_ball_all[:, None, :] + C.def_pen).min(-1)
         in_own_half = bz.real[:, None] * C.sign < 0.0
-        active |= (d_ball <= dmin[:, C.team] + C.nondef_pen) & in_own_half
+        active |= (d_ball <= dmin[:, C.team] + 1e-9) & in_own_half & C.is_def
         bg = bz[:, None] - C.own_goal
         dist = np.abs(bg)
-        depth = np.minimum(np.clip(0.45 * dist, 6.0, 30.0), np.maximum(dist - 3.0, 2.0))
+        depth = np.minimum(np.minimum(np.maximum(0.45 * dist, 6.0), 30.0),
+                           np.maximum(dist - 3.0, 2.0))
         line = C.own_goal + bg * (depth / np.maximum(dist, 1e-9)) + C.def_shift
         target = np.where(C.is_def, line, target) if C.mixed else line
     if C.any_gk:
@@ -231,9 +239,12 @@ def bot_controls(state: WorldState, geo: Geometry, players: np.ndarray,
         chase = chase | (C.is_gk & ~owned[:, None] & (bspeed < KEEPER_COLLECT_SPEED)[:, None]
                          & (d_ball < opp_near) & in_box)
     if chase.any():
-        point, _, need = _intercept_c(state, geo, p)
-        target = np.where(chase, point, target)
-        min_speed = np.where(chase, need, 0.0)
+        rr, kk = np.nonzero(chase)
+        point, _, need = _intercept_pairs(state, geo, rr, p[kk])
+        target = target.copy()
+        target[rr, kk] = point
+        min_speed = np.zeros((B, N))
+        min_speed[rr, kk] = need
         sprint = chase
     press = active & opp_has
     if press.any():

@@ -130,7 +130,9 @@ class VecEnv:
         if self.action_mode == "skills":
             from . import skills
             self._skills = skills
-            self.n_actions = len(skills.SKILL_NAMES)
+            # The pass skills depend on the team size: one count per controlled player.
+            self.n_actions = np.array([skills.n_skill_actions(self.roster, p) for p in ctrl],
+                                      dtype=np.int64)
         else:
             self.n_actions = grf.N_ACTIONS if action_mode == "grf" else len(commands.COMMAND_NAMES)
         self._simple = obs_mod.SimpleLayout(self.geo, self.controlled) if obs == "simple" else None
@@ -220,9 +222,10 @@ class VecEnv:
         if a.shape != shape:
             raise ValueError(f"skill actions must have shape {shape}, got {a.shape}")
         if a.dtype.kind not in "iu":
-            raise TypeError(f"skill actions must be integers in [0, {self.n_actions}), got {a.dtype}")
-        if a.size and (a.min() < 0 or a.max() >= self.n_actions):
-            raise ValueError(f"skill actions must be in [0, {self.n_actions}), got [{a.min()}, {a.max()}]")
+            raise TypeError(f"skill actions must be integers, got {a.dtype}")
+        if a.size and (np.any(a < 0) or np.any(a >= self.n_actions[None, :])):
+            raise ValueError(f"skill actions must be in [0, n) with n = {self.n_actions.tolist()} "
+                             f"per controlled player, got [{a.min()}, {a.max()}]")
         return a.astype(np.int64, copy=False)
 
     def step(self, actions: np.ndarray):

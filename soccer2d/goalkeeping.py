@@ -77,11 +77,10 @@ def bisector_point(ball: np.ndarray, goal_x: np.ndarray | float,
 
 
 def _bisector_c(b: np.ndarray, gx: np.ndarray, w: float) -> np.ndarray:
+    """Complex bisector foot ``q`` on the goal line ``x = gx`` (posts at y = -w, +w)."""
     d1 = np.abs(b - (gx - 1j * w))     # to p1 = (g, -w)
     d2 = np.abs(b - (gx + 1j * w))     # to p2 = (g, +w)
-    s = d1 + d2
-    y = w * (d1 - d2) / np.maximum(s, 1e-12)
-    return gx + 1j * y
+    return gx + (1j * w) * ((d1 - d2) / np.maximum(d1 + d2, 1e-12))
 
 
 def _goal_bearings(ball, goal_x, half_goal):
@@ -137,22 +136,26 @@ def _targets_c(state: WorldState, geo: Geometry, sgn: np.ndarray, strategy,
     gx = -sgn * pitch.half_length                                    # (N,)
     b = _c(state.ball_pos)[:, None]                                  # (B, 1)
     single = isinstance(strategy, (int, np.integer))
-    want = (lambda k: strategy == k) if single else (lambda k: bool((strategy == k).any()))
+    present = (np.arange(N_STRATEGIES) == int(strategy)) if single else \
+        (np.bincount(strategy.ravel(), minlength=N_STRATEGIES) > 0)
+    want = present.__getitem__
     out = None if single else np.zeros(strategy.shape, complex)
     if want(LINE):
         line = (gx + sgn * LINE_DEPTH) + 1j * np.clip(b.imag, -w, w)
         out = line if single else np.where(strategy == LINE, line, 0j)
     if want(BISECTOR) or want(NARROW):
         q = _bisector_c(b, gx, w)
-        u, dist = _cunit(b - q)
+        v = b - q
+        dist = np.abs(v)
+        inv = 1.0 / np.maximum(dist, 1e-9)
         if want(BISECTOR):
-            bis = q + u * np.minimum(BISECTOR_DEPTH, dist)
+            bis = q + v * (np.minimum(dist, BISECTOR_DEPTH) * inv)
             out = bis if single else np.where(strategy == BISECTOR, bis, out)
         if want(NARROW):
             frac = np.clip((NARROW_FAR - dist) * (1.0 / (NARROW_FAR - NARROW_NEAR)), 0.0, 1.0)
             r = BISECTOR_DEPTH + (NARROW_MAX - BISECTOR_DEPTH) * frac
             r = np.maximum(np.minimum(r, dist - NARROW_BALL_GAP), 0.0)
-            z = q + u * r
+            z = q + v * (r * inv)
             lo = np.minimum(gx, gx + sgn * pitch.penalty_depth)
             hi = np.maximum(gx, gx + sgn * pitch.penalty_depth)
             nar = np.clip(z.real, lo, hi) + 1j * np.clip(z.imag, -geo.box_half_w, geo.box_half_w)
@@ -167,7 +170,8 @@ def _targets_c(state: WorldState, geo: Geometry, sgn: np.ndarray, strategy,
         uc, dc = _cunit(b - cpt)
         pred = cpt + uc * np.minimum(BISECTOR_DEPTH, dc)
         out = pred if single else np.where(strategy == PREDICT, pred, out)
-    return np.broadcast_to(out, (state.n_envs, sgn.shape[0]))
+    return out if out.shape == (state.n_envs, sgn.shape[0]) else \
+        np.broadcast_to(out, (state.n_envs, sgn.shape[0]))
 
 
 def strategy_targets(state: WorldState, geo: Geometry, keepers: np.ndarray,

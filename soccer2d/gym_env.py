@@ -249,6 +249,11 @@ class Soccer2DEnv(gymnasium.Env):
         is ``reset(seed=...)``: ``seed``, ``num_envs`` and ``autoreset`` are
         not accepted.
 
+    Attributes
+    ----------
+    vec : VecEnv
+        The underlying batch of one (its ``state`` can be read, or set up for a test).
+
     Seeding follows Gymnasium: ``reset(seed=s)`` makes :attr:`np_random`
     (``default_rng(s)``) and draws env 0's random key from it, which is the
     key ``VecEnv.reset(seed=s)`` gives env 0. ``reset()`` without a seed
@@ -317,7 +322,10 @@ class Soccer2DEnv(gymnasium.Env):
     # --- API ------------------------------------------------------------------------------
     def reset(self, *, seed: Optional[int] = None,
               options: Optional[dict] = None) -> tuple[Any, dict[str, Any]]:
-        """Start an episode. Returns (observation, info) with info ``{"score": (2,)}``."""
+        """Start an episode. Returns (observation, info) with info ``{"score": (2,)}``.
+
+        ``options`` is accepted for Gymnasium's API and unused.
+        """
         if options is not None and not isinstance(options, dict):
             raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
         if seed is not None and (not isinstance(seed, (int, np.integer)) or isinstance(seed, bool)

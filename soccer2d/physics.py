@@ -13,7 +13,7 @@ One call of :func:`step` advances every env by ``dt`` (0.1 s) in this order:
    feet (along his facing) and moves with him.
 4. **Kicks.** One kicker per env: the owner if he kicks, else the nearest
    player within ``kickable_radius`` of a free grounded ball. The ball leaves
-   with the intended velocity rotated by Gaussian angular noise of standard
+   with the intended velocity (its speed capped at ``max_kick_speed``) rotated by Gaussian angular noise of standard
    deviation ``kick_noise_deg * speed / max_kick_speed`` (noise on). A lofted
    kick stays airborne ``loft_steps_per_mps * speed`` steps. The kicker
    cannot touch the ball for ``kick_cooldown_steps``.
@@ -96,7 +96,7 @@ class Events:
 # Indices into the packed parameter vector handed to the kernel.
 (_DT, _ACC, _SACC, _TOP, _STOP, _DTOP, _PDEC, _BDEC, _ADEC, _BSTOP, _KNOISE, _KICKR,
  _CTRLR, _TRAP, _PINT, _TACKR, _PTACK, _DFAC, _SLIDR, _PSLIDE, _STUN, _CATCHR, _PCATCH,
- _COOL, _OFFSET, _LOFT, _LAND, _NOISE, _XLIM, _YLIM, _HL, _HW, _GW, _BOXW) = range(34)
+ _COOL, _OFFSET, _LOFT, _LAND, _NOISE, _XLIM, _YLIM, _HL, _HW, _GW, _BOXW, _MAXKICK) = range(35)
 
 
 class Geometry:
@@ -123,7 +123,7 @@ class Geometry:
             ph.sliding_prob, ph.sliding_stun_steps, ph.catch_radius, ph.catch_prob,
             ph.kick_cooldown_steps, ph.dribble_offset, ph.loft_steps_per_mps, ph.landing_factor,
             1.0 if ph.noise else 0.0, self.x_lim, self.y_lim, pitch.half_length,
-            pitch.half_width, pitch.goal_width, self.box_half_w,
+            pitch.half_width, pitch.goal_width, self.box_half_w, ph.max_kick_speed,
         ], dtype=np.float64)
 
 
@@ -215,6 +215,9 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
         if kicker >= 0:
             kx, ky = c_kick_vel[b, kicker, 0], c_kick_vel[b, kicker, 1]
             speed = np.sqrt(kx * kx + ky * ky)
+            if speed > prm[_MAXKICK]:  # nobody kicks harder than max_kick_speed
+                kx, ky = kx * prm[_MAXKICK] / speed, ky * prm[_MAXKICK] / speed
+                speed = prm[_MAXKICK]
             if noise:
                 ang = _rng.normal_from_uniform(_rng.draw(base, P), _rng.draw(base, P + 1)) \
                     * prm[_KNOISE] * speed
@@ -253,18 +256,24 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
         L, W = prm[_HL], prm[_HW]
         t_cross = np.inf
         kind = 0  # 1 touchline, 2 right goal line, 3 left goal line
-        if sx <= L and ex > L:
-            t_cross, kind = (L - sx) / dx, 2
-        elif sx >= -L and ex < -L:
-            t_cross, kind = (-L - sx) / dx, 3
-        if sy <= W and ey > W:
-            t = (W - sy) / dy
-            if t < t_cross:
-                t_cross, kind = t, 1
-        elif sy >= -W and ey < -W:
-            t = (-W - sy) / dy
-            if t < t_cross:
-                t_cross, kind = t, 1
+        if abs(sx) > L or abs(sy) > W:
+            # The path starts beyond a line (a ball won by a player standing
+            # outside the lines): out of play where it is.
+            t_cross = 0.0
+            kind = 2 if sx > L else (3 if sx < -L else 1)
+        else:
+            if sx <= L and ex > L:
+                t_cross, kind = (L - sx) / dx, 2
+            elif sx >= -L and ex < -L:
+                t_cross, kind = (-L - sx) / dx, 3
+            if sy <= W and ey > W:
+                t = (W - sy) / dy
+                if t < t_cross:
+                    t_cross, kind = t, 1
+            elif sy >= -W and ey < -W:
+                t = (-W - sy) / dy
+                if t < t_cross:
+                    t_cross, kind = t, 1
         goal, out = -1, NO_OUT
         cx, cy = ex, ey
         if kind > 0:

@@ -278,21 +278,41 @@ def _assemble(state: WorldState, geo: Geometry, players: np.ndarray, kind: np.nd
                     catch=zb.copy() if catch is None else catch)
 
 
-def _ball_path(state: WorldState, physics: PhysicsConfig, horizon: int) -> np.ndarray:
-    """Complex (B, horizon + 1) predicted ball positions (see predict_ball_path)."""
+@functools.lru_cache(maxsize=32)
+def _decay_powers(physics: PhysicsConfig, horizon: int) -> np.ndarray:
+    k = np.arange(horizon, dtype=float)
+    out = physics.ball_decay ** k
+    out.setflags(write=False)
+    return out
+
+
+def _path(physics: PhysicsConfig, horizon: int, ball_pos: np.ndarray, ball_vel: np.ndarray,
+          ball_air: np.ndarray, owned: np.ndarray) -> np.ndarray:
+    """Complex (M, horizon + 1) predicted ball positions of M balls (see predict_ball_path)."""
     H = int(horizon)
-    k = np.arange(H, dtype=float)[None, :]  # the velocity used by step k + 1
-    A = np.ceil(state.ball_air)[:, None]
-    land = np.where(A > 0, physics.landing_factor, 1.0)
-    factor = np.where(k < A, physics.ball_air_decay ** k,
-                      physics.ball_air_decay ** A * land * physics.ball_decay ** (k - A))
-    speed = _norm(state.ball_vel)[:, None]
-    factor = np.where((k >= A) & (speed * factor < physics.ball_stop_speed) & (k > 0),
-                      0.0, factor)
-    factor = np.where((state.ball_owner >= 0)[:, None], 1.0, factor)
+    speed = np.abs(ball_vel)[:, None]
+    if (ball_air <= 0).all():
+        factor = _decay_powers(physics, H)[None, :]
+        factor = np.where(speed * factor < physics.ball_stop_speed, 0.0, factor)
+        factor[:, 0] = 1.0
+    else:
+        k = np.arange(H, dtype=float)[None, :]  # the velocity used by step k + 1
+        A = np.ceil(ball_air)[:, None]
+        land = np.where(A > 0, physics.landing_factor, 1.0)
+        factor = np.where(k < A, physics.ball_air_decay ** k,
+                          physics.ball_air_decay ** A * land * physics.ball_decay ** (k - A))
+        factor = np.where((k >= A) & (speed * factor < physics.ball_stop_speed) & (k > 0),
+                          0.0, factor)
+    if owned.any():
+        factor = np.where(owned[:, None], 1.0, factor)
     disp = np.zeros((factor.shape[0], H + 1))
     np.cumsum(factor * physics.dt, axis=1, out=disp[:, 1:])
-    return _c(state.ball_pos)[:, None] + _c(state.ball_vel)[:, None] * disp
+    return ball_pos[:, None] + ball_vel[:, None] * disp
+
+
+def _ball_path(state: WorldState, physics: PhysicsConfig, horizon: int) -> np.ndarray:
+    return _path(physics, horizon, _c(state.ball_pos), _c(state.ball_vel), state.ball_air,
+                 state.ball_owner >= 0)
 
 
 def predict_ball_path(state: WorldState, physics: PhysicsConfig,
@@ -320,6 +340,23 @@ def _intercept_c(state: WorldState, geo: Geometry, players: np.ndarray,
     ok[..., -1] = True
     steps = ok.argmax(axis=2)
     point = path[np.arange(path.shape[0])[:, None], steps]
+    need = np.minimum(np.abs(point - pos) / (np.maximum(steps, 1) * ph.dt), ph.sprint_top_speed)
+    return point, steps, need
+
+
+def _intercept_pairs(state: WorldState, geo: Geometry, rows: np.ndarray, who: np.ndarray,
+                     horizon: int = INTERCEPT_HORIZON):
+    """Like ``_intercept_c`` for K (env, player) pairs only: point, steps, need of shape (K,)."""
+    ph = geo.physics
+    path = _path(ph, horizon, _c(state.ball_pos)[rows], _c(state.ball_vel)[rows],
+                 state.ball_air[rows], state.ball_owner[rows] >= 0)     # (K, H+1)
+    R, G = _reach_tables(ph, int(horizon))
+    pos = _c(state.pos)[rows, who]
+    me = pos[:, None] + _c(state.vel)[rows, who][:, None] * G
+    ok = np.abs(path - me) <= R + ph.control_radius
+    ok[:, -1] = True
+    steps = ok.argmax(axis=1)
+    point = path[np.arange(path.shape[0]), steps]
     need = np.minimum(np.abs(point - pos) / (np.maximum(steps, 1) * ph.dt), ph.sprint_top_speed)
     return point, steps, need
 
@@ -587,10 +624,13 @@ def skill_controls(state: WorldState, geo: Geometry, players: np.ndarray,
         target = np.where(home, _c(geo.roster.home[p].astype(float)), target)
     icp = (a == 2) & ~owner
     if icp.any():
-        point, _, need = _intercept_c(state, geo, p)
-        target = np.where(icp, point, target)
-        sprint = sprint | icp
-        min_speed = np.where(icp, need, 0.0)
+        rr, kk = np.nonzero(icp)
+        point, _, need = _intercept_pairs(state, geo, rr, p[kk])
+        target = np.array(target)
+        target[rr, kk] = point
+        sprint = icp
+        min_speed = np.zeros((B, N))
+        min_speed[rr, kk] = need
     drib = (a >= 3) & (a <= 10)
     if drib.any():
         vec = np.where(drib, _DRIBBLE_C[np.clip(a - 3, 0, 7)] * geo.sign[p], vec)

@@ -10,6 +10,8 @@ from soccer2d.grid import (
     E,
     GridSoccer,
     GridSoccerRules,
+    N,
+    S,
     STAND,
     W,
     parse_text,
@@ -65,13 +67,19 @@ def test_two_v_two_engine_frequencies_match_exact_transitions():
     rules = GridSoccerRules(4, 5, 2)
     rng = np.random.default_rng(7)
     n_cells, reps = 25, 2000
-    # Start boards near the east goal so that goals, bumps and passes all occur.
+    # Two hand-made cells where the order decides a goal, a steal or a pass, then random ones.
+    # Cell 0: B1 (ball) moves E into a0 at the east goal mouth, a0 moves E: if B1
+    # moves before a0 the ball passes to A0, who then scores (prob 1/2).
+    # Cell 1: B0 (ball) between a1 and a0; a1 moves E into B0, B0 moves W into a1,
+    # a0 moves W into B0 and b1 moves N into B0's square.
     boards = [
-        ".. .. .. a1 A0\n.. .. .. b0 ..\n.. .. b1 .. ..\n.. .. .. .. ..",
+        ".. .. .. .. ..\n.. .. .. B1 a0\n.. a1 .. b0 ..\n.. .. .. .. ..",
         ".. .. .. .. ..\n.. .. a1 B0 a0\n.. .. .. b1 ..\n.. .. .. .. ..",
     ]
     starts = [parse_text(b, rules) for b in boards] + rng.integers(0, rules.n_states, n_cells - 2).tolist()
     joint = rng.integers(0, 5, size=(n_cells, 4))
+    joint[0] = [E, S, W, E]
+    joint[1] = [W, E, W, N]
     exact_keys, exact_probs = [], []
     for c, (s, a) in enumerate(zip(starts, joint)):
         for t, p, r in transition_outcomes(int(s), a.tolist(), rules):

@@ -9,6 +9,9 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium import spaces
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from gymnasium.utils.env_checker import check_env
 
 import soccer2d
@@ -231,6 +234,19 @@ def test_decode_commands_hand_computed():
     expected = [[commands.NONE, 0, 0], [commands.DASH, 50, -90], [commands.TURN, -45, 0],
                 [commands.KICK, 0, 180], [commands.CATCH, 0, 0], [commands.TACKLE, 0, 0]]
     np.testing.assert_allclose(decode_commands(a), expected)
+
+
+_PASSING = soccer2d.make_vec("passing_drill", 1, seed=0, action_mode="commands")
+_PASSING.reset()
+_PASSING.step(np.zeros((1, 4, 3)))                      # past kick-off: move is no longer allowed
+
+
+@settings(max_examples=200, deadline=None)
+@given(arrays(np.float32, (1, 4, 3), elements=st.floats(-1, 1, width=32)))
+def test_every_point_of_the_command_box_is_a_valid_command(a):
+    native = decode_commands(a)
+    commands.validate(native, (1, 4), _PASSING.state, _PASSING.geo)   # raises if invalid
+    assert set(native[..., 0].ravel().tolist()) <= {0.0, 1.0, 2.0, 3.0, 4.0, 6.0}
 
 
 def test_commands_mode_dash_follows_the_physics():

@@ -17,7 +17,7 @@ DRILLS = ["academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1", "goalie_drill", 
 
 @pytest.mark.parametrize("name", DRILLS)
 def test_parallel_api_test(name):
-    parallel_api_test(parallel_env(name), num_cycles=1000)
+    parallel_api_test(soccer2d.parallel_env(name), num_cycles=1000)
 
 
 @pytest.mark.parametrize("obs, action_mode", [("raw", "commands"), ("tabular", "skills"),

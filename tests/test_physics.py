@@ -270,3 +270,26 @@ def test_goals_counted_equal_score():
                  | (np.abs(s.ball_vel).sum(1) == 0))
     assert goals[:, 0].sum() > 100 and goals[:, 1].sum() > 100
     np.testing.assert_array_equal(goals, s.score)
+
+
+def test_ball_won_beyond_a_line_goes_out_next_step():
+    # A player standing in the margin beyond the right goal line (x = 53.2, |y| > posts)
+    # collects a still ball just inside the line; his feet put it beyond the line.
+    s, geo = world([(53.2, 10.0)], [0])
+    s.facing[0, 0] = [1.0, 0.0]
+    s.ball_pos[0] = [52.4, 10.0]
+    ev = step(s, Controls.idle(1, 1), geo)
+    assert ev.winner[0] == 0 and s.ball_pos[0, 0] > geo.pitch.half_length
+    ev = step(s, Controls.idle(1, 1), geo)
+    assert ev.out[0] == OUT_GOAL_LINE and s.ball_owner[0] == -1
+
+
+def test_kick_speed_capped_at_max():
+    s, geo = world([(0.0, 0.0)], [0])
+    s.ball_owner[0] = 0
+    c = Controls.idle(1, 1)
+    c.kick[0, 0] = True
+    c.kick_vel[0, 0] = [300.0, 0.0]
+    step(s, c, geo)
+    # capped at 30 m/s, then one step of rolling decay: 30 * 0.95
+    np.testing.assert_allclose(s.ball_vel[0], [28.5, 0.0])

@@ -215,7 +215,7 @@ def test_predict_ball_path_decay_model():
 
 def test_predict_lofted_ball_path():
     s, geo = world([(0.0, 0.0)], [0])
-    s.ball_pos[:] = [0.0, 40.0]
+    s.ball_pos[:] = [0.0, 20.0]
     s.ball_vel[:] = [20.0, 0.0]
     s.ball_air[:] = 3.0
     path = S.predict_ball_path(s, geo.physics, 10)

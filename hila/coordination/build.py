@@ -21,6 +21,7 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 import soccer2d
+from soccer2d.actions.grf import N_ACTIONS as N_GRF_ACTIONS
 from soccer2d.observations import TABULAR_SIZE
 
 from hila.coordination.states import CENTRAL_STATES, central_state_count
@@ -130,7 +131,10 @@ def build(mode: str, scenario: str, *, seed: SeedLike, learner: LearnerSpec = "q
         raise ValueError("central is only for mode='centralized'")
     if mode != "parameter_sharing" and append_agent_index:
         raise ValueError("append_agent_index is only for mode='parameter_sharing'")
-    n_actions = soccer2d.make_vec(scenario, 1, obs="tabular", controlled=controlled).n_actions
+    n_players = soccer2d.get_scenario(scenario).roster().n_players
+    if len(set(controlled)) != len(controlled) or not all(0 <= p < n_players for p in controlled):
+        raise ValueError(f"players must be distinct indices in [0, {n_players}), got {controlled}")
+    n_actions = N_GRF_ACTIONS
     rngs = [np.random.default_rng(s) for s in _seed_sequence(seed).spawn(len(controlled))]
     N = len(controlled)
     if mode == "centralized":

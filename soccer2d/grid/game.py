@@ -602,7 +602,8 @@ class GridSoccer:
         self._states: np.ndarray | None = None  # array mode
         self._squares: np.ndarray | None = None
         self._holder: np.ndarray | None = None
-        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._now = 0  # steps since reset
+        self._deadline = np.zeros(self.num_envs, dtype=np.int64)  # step at which each game is truncated
         self._chance: _Chance | None = None  # random numbers for the next steps
         self._cursor = 0
 
@@ -658,7 +659,8 @@ class GridSoccer:
             new = self.rules.start_states[coin]
         new = new.astype(np.int64)
         self._set(new)
-        self._elapsed[:] = 0
+        self._now = 0
+        self._deadline = np.full(self.num_envs, self.max_steps or 0, dtype=np.int64)
         self._chance, self._cursor = None, 0
         return new, {}
 
@@ -732,6 +734,7 @@ class GridSoccer:
             truncated = self._count_steps(terminated)
             if truncated.any():
                 states[truncated] = reset_states[truncated]
+                self._deadline[truncated] = self._now + self.max_steps
             self._base = states * self._state_stride
         else:
             truncated = np.zeros(self.num_envs, dtype=bool)
@@ -754,6 +757,8 @@ class GridSoccer:
         else:
             truncated = np.zeros(self.num_envs, dtype=bool)
         reset = terminated | truncated
+        if truncated.any():
+            self._deadline[truncated] = self._now + self.max_steps
         if reset.any():
             states[reset] = reset_states[reset]
             squares[reset] = self._start_squares
@@ -763,12 +768,15 @@ class GridSoccer:
         return states, reward_a[:, None] * self._sign, terminated, truncated, info
 
     def _count_steps(self, terminated: np.ndarray) -> np.ndarray:
-        """Advance the per-game step counters; return ``truncated`` (bool (B,))."""
-        elapsed = np.where(terminated, 0, self._elapsed + 1)
-        truncated = elapsed >= self.max_steps
-        elapsed[truncated] = 0
-        self._elapsed = elapsed
-        return truncated
+        """Advance the clock; return ``truncated`` (bool (B,)), the games at their deadline.
+
+        A game that ends (or is truncated) at step ``t`` is followed by one
+        whose deadline is ``t + max_steps``; the caller moves the deadline of
+        the truncated ones.
+        """
+        self._now += 1
+        self._deadline = np.where(terminated, self._now + self.max_steps, self._deadline)
+        return self._deadline == self._now
 
 
 @dataclass(frozen=True)
