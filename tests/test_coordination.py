@@ -245,7 +245,7 @@ def test_same_seed_same_results(mode):
 
     def run(seed):
         team = build(mode, "academy_2_vs_1", seed=seed, epsilon=0.5)
-        history = train(team, team.make_env(8, seed=seed, rewards="scoring,checkpoints"), 60)
+        history = train(team, team.make_env(16, seed=seed, rewards="scoring,checkpoints"), 150)
         returns = evaluate(team, episodes=4, seed=3)["returns"]
         return [l.Q.copy() for l in team.learners], history, returns, team.act(probe)
 

@@ -293,3 +293,59 @@ def test_kick_speed_capped_at_max():
     step(s, c, geo)
     # capped at 30 m/s, then one step of rolling decay: 30 * 0.95
     np.testing.assert_allclose(s.ball_vel[0], [28.5, 0.0])
+
+
+def test_lofted_kick_flies_over_players_then_lands():
+    # a lofted 20 m/s kick: airborne for 0.4 * 20 = 8 steps, decaying 0.99 per step
+    s, geo = world([(0.0, 0.0), (3.0, 0.0)], [0, 1])
+    s.ball_owner[0] = 0
+    c = Controls.idle(1, 2)
+    c.kick[0, 0] = True
+    c.kick_vel[0, 0] = [20.0, 0.0]
+    c.kick_loft[0, 0] = True
+    ev = step(s, c, geo)
+    assert s.ball_air[0] == 8.0 - 1.0
+    c.kick[:] = False
+    for _ in range(6):
+        ev = step(s, c, geo)
+        assert ev.winner[0] == -1            # the opponent at x = 3 cannot reach it in the air
+    assert s.ball_air[0] == 1.0
+    v_before = s.ball_vel[0, 0]
+    step(s, c, geo)
+    # the landing step: air decay 0.99, then the landing factor 0.3
+    assert s.ball_air[0] == 0.0
+    np.testing.assert_allclose(s.ball_vel[0, 0], v_before * 0.99 * 0.3)
+
+
+def test_sliding_tackle_reach_and_stun():
+    # an opponent 2 m from the dribbler: outside standing reach (1.2), inside sliding reach (2.5)
+    s, geo = world([(0.0, 0.0), (2.0, 0.0)], [0, 1], noise=True)
+    s.ball_owner[0] = 0
+    s.facing[0, 0] = [-1.0, 0.0]          # ball on the far side: 2.5 m from the slider
+    c = Controls.idle(1, 2)
+    ev = step(s, c, geo)
+    assert ev.winner[0] == -1 and s.pressure[0, 1] == 0.0
+    wins = 0
+    for seed in range(200):
+        s2, geo2 = world([(0.0, 0.0), (2.0, 0.0)], [0, 1], noise=True)
+        s2.keys[:] = seed + 1
+        s2.ball_owner[0] = 0
+        s2.facing[0, 0] = [-1.0, 0.0]
+        c2 = Controls.idle(1, 2)
+        c2.tackle[0, 1] = True
+        ev = step(s2, c2, geo2)
+        wins += int(ev.winner[0] == 1)
+        assert s2.stun[0, 1] == geo2.physics.sliding_stun_steps   # the slider is stunned
+    # sliding_prob 0.6: 200 trials, 5 binomial standard errors (5 * 6.9)
+    assert abs(wins - 120) < 35
+
+
+def test_players_held_inside_lines_plus_margin():
+    s, geo = world([(55.0, 36.5)], [0])
+    c = Controls.idle(1, 1)
+    c.move[0, 0] = [1.0 / np.sqrt(2), 1.0 / np.sqrt(2)]
+    for _ in range(30):
+        step(s, c, geo)
+    # limits are 52.5 + 3 and 34 + 3; the velocity into the wall is zeroed
+    np.testing.assert_allclose(s.pos[0, 0], [55.5, 37.0])
+    np.testing.assert_allclose(s.vel[0, 0], [0.0, 0.0])
