@@ -175,6 +175,16 @@ def initial_H_prime(n_agents: int, n_targets: int = 1, value: float = 0.5) -> np
     return check_H_prime(np.full((n_agents, n_targets), float(value)))
 
 
+def _relations(S: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two fuzzy relations of shapes (p, q) and (q, r) as float arrays."""
+    S = np.asarray(S, dtype=np.float64)
+    R = np.asarray(R, dtype=np.float64)
+    if S.ndim != 2 or R.ndim != 2 or S.shape[1] != R.shape[0]:
+        raise ValueError(f"cannot compose relations of shapes {S.shape} and {R.shape}; "
+                         "need (p, q) and (q, r)")
+    return S, R
+
+
 def maxmin_composition(S: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Max-min composition of two fuzzy relations.
 
@@ -189,11 +199,7 @@ def maxmin_composition(S: np.ndarray, R: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray, shape (p, r)
     """
-    S = np.asarray(S, dtype=np.float64)
-    R = np.asarray(R, dtype=np.float64)
-    if S.ndim != 2 or R.ndim != 2 or S.shape[1] != R.shape[0]:
-        raise ValueError(f"cannot compose relations of shapes {S.shape} and {R.shape}; "
-                         "need (p, q) and (q, r)")
+    S, R = _relations(S, R)
     return np.minimum(S[:, :, None], R[None, :, :]).max(axis=1)
 
 
@@ -211,11 +217,7 @@ def maxprod_composition(S: np.ndarray, R: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray, shape (p, r)
     """
-    S = np.asarray(S, dtype=np.float64)
-    R = np.asarray(R, dtype=np.float64)
-    if S.ndim != 2 or R.ndim != 2 or S.shape[1] != R.shape[0]:
-        raise ValueError(f"cannot compose relations of shapes {S.shape} and {R.shape}; "
-                         "need (p, q) and (q, r)")
+    S, R = _relations(S, R)
     return (S[:, :, None] * R[None, :, :]).max(axis=1)
 
 

@@ -1,10 +1,11 @@
 """Built-in rule-based bots for every role, vectorized over envs and players.
 
-:func:`bot_controls` computes every role's rule for all listed players with
-array math (all distances once per call) and selects each player's by his
-role with ``np.where``; there is no Python loop over players or envs, so env
+:func:`bot_controls` applies each listed player's role rule in one compiled
+kernel, a loop over envs and players with scalar math (see
+:mod:`soccer2d._jit`); each env is computed from its own state only, so env
 ``i`` of a batch gets exactly the controls a batch of one with that env's
-state gets. The bots are deterministic functions of the state. They serve as
+state gets. :func:`bot_controls_into` writes them straight into an env's full
+controls buffer. The bots are deterministic functions of the state. They serve as
 opponents and as "bot" teammates (the coordination paper's independent
 training "alongside 'bots' controlling the other attacking players").
 
@@ -52,24 +53,25 @@ Midfielder / forward
     midfielder 4 m) towards the opponent goal when his team has the ball,
     held 2 m inside the lines.
 
-Implementation: the rules for the ball owner are computed for the owner of
-each env only (one per env); a block of rules (shooting lanes, passing
-options, interception paths, the keeper's reaction) runs only if some env
-needs it, so an env's controls never depend on the other envs. Vectors are
-complex numbers internally (see :mod:`soccer2d.skills`).
+Implementation: the rules are written once, in :func:`_bot_kernel`, and use
+the scalar helpers of :mod:`soccer2d.skills` (arrive steering, ball-path
+prediction, interception, pass velocity, goal points) and
+:mod:`soccer2d.goalkeeping` (strategy targets, shot blocking); the owner's
+rule is evaluated for the owner only.
 """
 
 from __future__ import annotations
 
-import weakref
-
 import numpy as np
 
 from . import goalkeeping as gk
+from ._jit import jit
 from .controls import Controls
 from .physics import Geometry
-from .skills import (KIND_DRIBBLE, KIND_KICK, KIND_SEEK, POST_INSET, _assemble, _c,
-                     _check_players, _cunit, _intercept_pairs, _pass_c)
+from .skills import (_BOXW, _DT, _HL, _HW, _LOFTK, _MAXKICK, _PDEPTH, _STOP, KIND_DRIBBLE,
+                     KIND_KICK, KIND_SEEK, PASS_ARRIVE_SPEED, POST_INSET, _arrays,
+                     _ball_path_point, _check_cols, _goal_point, _intent, _intercept,
+                     _pass_velocity, _players_cols, _store, _unit)
 from .state import DEFENDER, FORWARD, GOALKEEPER, WorldState
 
 PASS_MIN, PASS_MAX = 4.0, 35.0
@@ -85,77 +87,195 @@ PRESS_DIST = 3.0
 AVOID_DIST = 5.0
 SHOOT_RANGE_FORWARD, SHOOT_RANGE_OTHER = 22.0, 20.0
 ADVANCE_FORWARD, ADVANCE_OTHER = 8.0, 4.0
-
-_SHOT_Y = np.array([0.0, 1.0, -1.0])
-_CACHE: "weakref.WeakKeyDictionary[Geometry, dict]" = weakref.WeakKeyDictionary()
+KEEPER_STRATEGIES = (gk.LINE, gk.BISECTOR, gk.NARROW)
 
 
-class _Consts:
-    """Constant arrays of a (roster, players) pair, computed once and cached."""
+# ----------------------------------------------------------------------------- scalar rules
 
-    def __init__(self, geo: Geometry, players: np.ndarray):
-        team_all = geo.team
-        P = team_all.shape[0]
-        role_all = geo.roster.role
-        self.P = P
-        self.team = team_all[players]
-        role = role_all[players]
-        self.is_gk = role == GOALKEEPER
-        self.is_def = role == DEFENDER
-        self.is_att = ~self.is_gk & ~self.is_def
-        self.any_gk, self.any_def, self.any_att = (bool(self.is_gk.any()), bool(self.is_def.any()),
-                                                   bool(self.is_att.any()))
-        self.sign = geo.sign[players]
-        self.L = geo.pitch.half_length
-        self.own_goal = -self.sign * self.L                                  # complex (N,)
-        self.home = geo.roster.home[players, 0] + 1j * geo.roster.home[players, 1]
-        self.advance = np.where(role == FORWARD, ADVANCE_FORWARD, ADVANCE_OTHER) * self.sign
-        same = team_all[:, None] == team_all[None, :]
-        self.opp_all = ~same                                                 # (P, P)
-        self.recv_all = same & ~np.eye(P, dtype=bool) & ~geo.is_gk[None, :]  # (P, P)
-        self.opp_mask = self.opp_all[players]                                # (N, P)
-        outfield = ~geo.is_gk
-        self.out_by_team = np.stack([(team_all == k) & outfield for k in (0, 1)])   # (2, P)
-        self.def_by_team = np.stack([(team_all == k) & (role_all == DEFENDER) for k in (0, 1)])
-        self.range_all = np.where(role_all == FORWARD, SHOOT_RANGE_FORWARD, SHOOT_RANGE_OTHER)
-        self.slot_of = np.full(P, -1, dtype=np.int64)
-        self.slot_of[players] = np.arange(players.shape[0])
-        self.team_ext = np.append(team_all, -1)          # team_ext[-1] = -1: a free ball
-        self.other_team = 1 - self.team
-        inf = np.inf
-        self.out_pen = np.where(self.out_by_team, 0.0, inf)                  # (2, P)
-        self.def_pen = np.where(self.def_by_team, 0.0, inf)
-        self.opp_pen = np.where(self.opp_mask, 0.0, inf)                     # (N, P)
-        self.outfield = ~self.is_gk
-        self.def_shift = 0.5j * self.home.imag
-        self.mixed = int(self.any_att) + int(self.any_def) + int(self.any_gk) > 1
-        self.lim_x = self.L - 2.0
-        self.lim_y = geo.pitch.half_width - 2.0
+@jit
+def _clearance(ax, ay, ex, ey, pos, b, team, t):
+    """Min distance of env ``b``'s players not of team ``t`` to the segment a -> e (inf if none)."""
+    dx, dy = ex - ax, ey - ay
+    dd = max(dx * dx + dy * dy, 1e-12)
+    best = np.inf
+    for q in range(pos.shape[1]):
+        if team[q] == t:
+            continue
+        rx, ry = pos[b, q, 0] - ax, pos[b, q, 1] - ay
+        s = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0)
+        qx, qy = rx - s * dx, ry - s * dy
+        best = min(best, np.sqrt(qx * qx + qy * qy))
+    return best
 
 
-def _consts(geo: Geometry, players, n_players: int) -> tuple[np.ndarray, _Consts]:
-    per = _CACHE.get(geo)
-    if per is None:
-        per = _CACHE[geo] = {}
-    key = players.tobytes() if isinstance(players, np.ndarray) and players.dtype == np.int64 \
-        else None
-    hit = per.get(key) if key is not None else None
-    if hit is None or n_players != hit[1].P:
-        p = _check_players(players, n_players)
-        if n_players != geo.team.shape[0]:
-            raise ValueError(f"state has {n_players} players, the roster {geo.team.shape[0]}")
-        hit = (p, _Consts(geo, p))
-        per[p.tobytes()] = hit
-    return hit
+@jit
+def _openness(b, q, pos, team):
+    """*open(q)*: player q's distance to his nearest opponent (inf if none)."""
+    best = np.inf
+    for r in range(pos.shape[1]):
+        if team[r] != team[q]:
+            dx, dy = pos[b, r, 0] - pos[b, q, 0], pos[b, r, 1] - pos[b, q, 1]
+            best = min(best, np.sqrt(dx * dx + dy * dy))
+    return best
 
 
-def _clearance(a: np.ndarray, b: np.ndarray, pts: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Min distance of the masked points ``pts`` (..., P) to the segments a -> b (...) (complex)."""
-    d = b - a
-    dd = np.maximum(d.real ** 2 + d.imag ** 2, 1e-12)
-    rel = pts - a[..., None]
-    s = np.clip((rel * np.conj(d)[..., None]).real / dd[..., None], 0.0, 1.0)
-    return np.where(mask, np.abs(rel - s * d[..., None]), np.inf).min(-1)
+@jit
+def _owner_play(b, o, pos, vel, ball_pos, team, role, sign, prm):
+    """What the ball owner ``o`` of env ``b`` does: (kind, kick velocity or dribble direction, loft)."""
+    ox, oy = pos[b, o, 0], pos[b, o, 1]
+    bx, by = ball_pos[b, 0], ball_pos[b, 1]
+    t, osgn, o_gk = team[o], sign[o], role[o] == GOALKEEPER
+    goal_x = osgn * prm[_HL]
+    dgoal = np.sqrt((goal_x - ox) ** 2 + oy * oy)
+    shoot = dgoal <= SHOOT_ALWAYS and not o_gk
+    reach = SHOOT_RANGE_FORWARD if role[o] == FORWARD else SHOOT_RANGE_OTHER
+    if shoot or (dgoal <= reach and not o_gk):
+        # Shots: the clearest of centre / near post / far post.
+        best, bk = -np.inf, 0
+        for k in range(3):
+            qx, qy = _goal_point(k, osgn, by, POST_INSET, prm)
+            c = _clearance(bx, by, qx, qy, pos, b, team, t)
+            if c > best:
+                best, bk = c, k
+        if shoot or best >= SHOT_CLEAR:
+            qx, qy = _goal_point(bk, osgn, by, POST_INSET, prm)
+            ux, uy, _ = _unit(qx - bx, qy - by)
+            return KIND_KICK, ux * prm[_MAXKICK], uy * prm[_MAXKICK], False
+    # Pressed: an opponent within PRESS_DIST ahead (towards the goal).
+    gux, guy, _ = _unit(goal_x - ox, -oy)
+    dj, j = np.inf, -1
+    for q in range(pos.shape[1]):
+        if team[q] != t:
+            rx, ry = pos[b, q, 0] - ox, pos[b, q, 1] - oy
+            if rx * gux + ry * guy > 0.0:
+                d = np.sqrt(rx * rx + ry * ry)
+                if d < dj:
+                    dj, j = d, q
+    if o_gk or dj <= PRESS_DIST:
+        # The best receiver: a teammate (not a keeper) PASS_MIN..PASS_MAX away.
+        r, best = -1, -np.inf
+        for q in range(pos.shape[1]):
+            if team[q] != t or q == o or role[q] == GOALKEEPER:
+                continue
+            rx, ry = pos[b, q, 0] - ox, pos[b, q, 1] - oy
+            d = np.sqrt(rx * rx + ry * ry)
+            if d < PASS_MIN or d > PASS_MAX:
+                continue
+            score = min(_openness(b, q, pos, team), 10.0) + 0.25 * osgn * rx
+            if score > best:
+                r, best = q, score
+        if r >= 0 and _clearance(bx, by, pos[b, r, 0], pos[b, r, 1], pos, b, team, t) >= LANE_CLEAR \
+                and _openness(b, r, pos, team) > (KEEPER_PASS_OPEN if o_gk else PRESS_DIST):
+            kx, ky = _pass_velocity(bx, by, pos[b, r, 0], pos[b, r, 1], vel[b, r, 0], vel[b, r, 1],
+                                    False, PASS_ARRIVE_SPEED, prm)
+            return KIND_KICK, kx, ky, False
+        if o_gk:
+            # The keeper's lofted clearance up-field, towards the ball's side.
+            ux, uy, cd = _unit(-goal_x + osgn * CLEAR_DIST - bx, (15.0 if by >= 0.0 else -15.0) - by)
+            v = min(np.sqrt(cd / (prm[_LOFTK] * prm[_DT])), prm[_MAXKICK])
+            return KIND_KICK, ux * v, uy * v, True
+    # Dribble to goal, steering away from the nearest opponent ahead within AVOID_DIST.
+    w, s = 0.0, 1.0
+    if j >= 0:
+        rx, ry = pos[b, j, 0] - ox, pos[b, j, 1] - oy
+        s = -1.0 if ry * gux - rx * guy >= 0.0 else 1.0        # opponent on my left: go right
+        w = min(max((AVOID_DIST - dj) * (1.2 / AVOID_DIST), 0.0), 1.2)
+    ux, uy, _ = _unit(gux - s * w * guy, guy + s * w * gux)
+    return KIND_DRIBBLE, ux, uy, False
+
+
+@jit
+def _bot_kernel(players, cols, keeper_strategy, pos, vel, ball_pos, ball_vel, ball_air, ball_owner,
+                team, role, sign, home, prm, R, G, move, c_sprint, c_dribble, face, kick, kick_vel,
+                kick_loft, c_tackle, c_catch):
+    B, P, N = pos.shape[0], pos.shape[1], players.shape[0]
+    d_ball = np.empty(P)
+    near_out = np.empty(2)    # per team: the nearest outfield player's distance to the ball
+    near_def = np.empty(2)    # per team: the nearest defender's
+    path = np.empty((R.shape[0], 2))
+    L = prm[_HL]
+    lim_x, lim_y = L - 2.0, prm[_HW] - 2.0
+    for b in range(B):
+        bx, by = ball_pos[b, 0], ball_pos[b, 1]
+        bvx, bvy = ball_vel[b, 0], ball_vel[b, 1]
+        o = ball_owner[b]
+        owned = o >= 0
+        owner_team = team[o] if owned else -1
+        near_out[:] = np.inf
+        near_def[:] = np.inf
+        for q in range(P):
+            d = np.sqrt((pos[b, q, 0] - bx) ** 2 + (pos[b, q, 1] - by) ** 2)
+            d_ball[q] = d
+            if role[q] != GOALKEEPER:
+                near_out[team[q]] = min(near_out[team[q]], d)
+            if role[q] == DEFENDER:
+                near_def[team[q]] = min(near_def[team[q]], d)
+        path_ready = False
+        for m in range(N):
+            p = players[m]
+            t, r, sgn = team[p], role[p], sign[p]
+            px, py, vx, vy = pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1]
+            gx = -sgn * L                                          # own goal (gx, 0)
+            active = r != GOALKEEPER and d_ball[p] <= near_out[t] + 1e-9
+            if r == DEFENDER and d_ball[p] <= near_def[t] + 1e-9 and bx * sgn < 0.0:
+                active = True
+            # Default positions.
+            if r == GOALKEEPER:
+                tx, ty = gk._strategy_target(bx, by, sgn, keeper_strategy, 0.0, prm)
+            elif r == DEFENDER:
+                dist = np.sqrt((bx - gx) ** 2 + by * by)
+                depth = min(min(max(0.45 * dist, 6.0), 30.0), max(dist - 3.0, 2.0))
+                k = depth / max(dist, 1e-9)
+                tx, ty = gx + (bx - gx) * k, by * k + 0.5 * home[p, 1]
+            else:
+                tx, ty = home[p, 0] + 0.5 * bx, home[p, 1] + 0.3 * by
+                if owner_team == t:
+                    tx += (ADVANCE_FORWARD if r == FORWARD else ADVANCE_OTHER) * sgn
+                tx, ty = min(max(tx, -lim_x), lim_x), min(max(ty, -lim_y), lim_y)
+            kind, wx, wy, loft = KIND_SEEK, 0.0, 0.0, False
+            sprint, min_speed, tackle = False, 0.0, False
+            # Off the ball: intercept a free ball, press a carrier, block a shot.
+            chase = active and not owned
+            if r == GOALKEEPER and not owned:
+                opp_near = np.inf
+                for q in range(P):
+                    if team[q] != t:
+                        opp_near = min(opp_near, d_ball[q])
+                depth_b = (bx + sgn * L) * sgn                     # the ball's depth from his line
+                in_box = 0.0 <= depth_b <= prm[_PDEPTH] and abs(by) <= prm[_BOXW]
+                chase = (np.sqrt(bvx * bvx + bvy * bvy) < KEEPER_COLLECT_SPEED
+                         and d_ball[p] < opp_near and in_box)
+            if chase:
+                if not path_ready:
+                    _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
+                    path_ready = True
+                tx, ty, _, min_speed = _intercept(px, py, vx, vy, path, R, G, prm)
+                sprint = True
+            if active and owned and owner_team != t:
+                tx, ty, sprint, min_speed = bx, by, True, prm[_STOP]
+                if r == DEFENDER:
+                    cg = np.sqrt((pos[b, o, 0] - gx) ** 2 + pos[b, o, 1] ** 2)   # carrier to my goal
+                    mg = np.sqrt((px - gx) ** 2 + py * py)
+                    tackle = d_ball[p] <= SLIDE_DIST and (cg < mg or cg < DANGER_DIST)
+            if r == GOALKEEPER and not owned:
+                qx, qy, on = gk._shot_block(bx, by, bvx, bvy, True, px, py, sgn, 1.0, prm)
+                if on:
+                    tx, ty, sprint = qx, qy, True
+            if p == o:
+                kind, wx, wy, loft = _owner_play(b, o, pos, vel, ball_pos, team, role, sign, prm)
+            it = _intent(kind, px, py, vx, vy, tx, ty, wx, wy, sprint, min_speed, loft, p == o,
+                         bx, by, prm)
+            _store(b, cols[m], it, tackle, r == GOALKEEPER, move, c_sprint, c_dribble, face, kick,
+                   kick_vel, kick_loft, c_tackle, c_catch)
+
+
+# ----------------------------------------------------------------------------- public
+
+def _check_keeper_strategy(keeper_strategy) -> int:
+    if isinstance(keeper_strategy, (bool, np.bool_)) or keeper_strategy not in KEEPER_STRATEGIES:
+        raise ValueError("keeper_strategy must be goalkeeping.LINE, BISECTOR or NARROW, "
+                         f"got {keeper_strategy!r}")
+    return int(keeper_strategy)
 
 
 def bot_controls(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -175,163 +295,29 @@ def bot_controls(state: WorldState, geo: Geometry, players: np.ndarray,
     -------
     Controls (B, N)
     """
-    if keeper_strategy not in (gk.LINE, gk.BISECTOR, gk.NARROW):
-        raise ValueError("keeper_strategy must be goalkeeping.LINE, BISECTOR or NARROW, "
-                         f"got {keeper_strategy!r}")
-    p, C = _consts(geo, players, state.n_players)
-    ph = geo.physics
-    B, N = state.n_envs, p.shape[0]
-    z = _c(state.pos)                                                 # (B, P)
-    bz = _c(state.ball_pos)                                           # (B,)
-    me = z[:, p]
-    owner = state.ball_owner
-    o = np.maximum(owner, 0)
-    owned = owner >= 0
-    mine = owner[:, None] == p                                        # (B, N)
-    owner_team = C.team_ext[owner]                                    # -1 when free
-    team_has = owner_team[:, None] == C.team
-    opp_has = owner_team[:, None] == C.other_team
-    any_free = not owned.all()
+    ks = _check_keeper_strategy(keeper_strategy)
+    A = _arrays(geo)
+    p, cols = _players_cols(A, players, state.n_players)
+    c = Controls.idle(state.n_envs, p.shape[0])
+    _run(state, A, p, cols, ks, c)
+    return c
 
-    d_ball_all = np.abs(z - bz[:, None])                              # (B, P)
-    d_ball = d_ball_all[:, p]
-    # the team's nearest outfield player (additive masks: 0 or inf)
-    tmin = (d_ball_all[:, None, :] + C.out_pen).min(-1)               # (B, 2)
-    active = (d_ball <= tmin[:, C.team] + 1e-9) & C.outfield          # never a keeper
 
-    # ---- default positions
-    target = me
-    if C.any_att:
-        sup = C.home + (bz.real * 0.5 + bz.imag * 0.3j)[:, None]
-        if not owned.all() or not (owner_team == -1).all():
-            sup = sup + np.where(team_has, C.advance, 0.0)
-        sup = (np.minimum(np.maximum(sup.real, -C.lim_x), C.lim_x)
-               + 1j * np.minimum(np.maximum(sup.imag, -C.lim_y), C.lim_y))
-        target = np.where(C.is_att, sup, target) if C.mixed else sup
-    if C.any_def:
-        dmin = (d_ball_all[:, None, :] + C.def_pen).min(-1)
-        in_own_half = bz.real[:, None] * C.sign < 0.0
-        active |= (d_ball <= dmin[:, C.team] + 1e-9) & in_own_half & C.is_def
-        bg = bz[:, None] - C.own_goal
-        dist = np.abs(bg)
-        depth = np.minimum(np.minimum(np.maximum(0.45 * dist, 6.0), 30.0),
-                           np.maximum(dist - 3.0, 2.0))
-        line = C.own_goal + bg * (depth / np.maximum(dist, 1e-9)) + C.def_shift
-        target = np.where(C.is_def, line, target) if C.mixed else line
-    if C.any_gk:
-        kp = gk._targets_c(state, geo, C.sign, keeper_strategy, None)
-        target = np.where(C.is_gk, kp, target) if C.mixed else kp
-    kind = np.zeros((B, N), dtype=np.int64)                           # KIND_SEEK
-    vec = np.zeros((B, N), complex)
-    sprint = False
-    min_speed = 0.0
-    loft = False
-    tackle = None
+def bot_controls_into(state: WorldState, geo: Geometry, players: np.ndarray, out: Controls,
+                      cols: np.ndarray, keeper_strategy: int = gk.BISECTOR) -> None:
+    """:func:`bot_controls` written straight into columns ``cols`` (N,) of ``out`` (B, P).
 
-    # ---- off the ball: intercept a free ball, press a carrier, block a shot
-    chase = active & ~owned[:, None]
-    if C.any_gk and any_free:
-        bspeed = np.abs(_c(state.ball_vel))
-        opp_near = (d_ball_all[:, None, :] + C.opp_pen).min(-1)
-        depth_b = (bz.real[:, None] + C.sign * C.L) * C.sign          # ball's depth from own line
-        in_box = (depth_b >= 0.0) & (depth_b <= geo.pitch.penalty_depth) & (
-            np.abs(bz.imag)[:, None] <= geo.box_half_w)
-        chase = chase | (C.is_gk & ~owned[:, None] & (bspeed < KEEPER_COLLECT_SPEED)[:, None]
-                         & (d_ball < opp_near) & in_box)
-    if chase.any():
-        rr, kk = np.nonzero(chase)
-        point, _, need = _intercept_pairs(state, geo, rr, p[kk])
-        target = target.copy()
-        target[rr, kk] = point
-        min_speed = np.zeros((B, N))
-        min_speed[rr, kk] = need
-        sprint = chase
-    press = active & opp_has
-    if press.any():
-        target = np.where(press, bz[:, None], target)
-        sprint = sprint | press
-        min_speed = np.where(press, ph.sprint_top_speed, min_speed)
-        if C.any_def:
-            cg = np.abs(z[np.arange(B), o][:, None] - C.own_goal)     # carrier to my goal
-            mg = np.abs(me - C.own_goal)
-            tackle = press & C.is_def & (d_ball <= SLIDE_DIST) & ((cg < mg) | (cg < DANGER_DIST))
-    if C.any_gk and any_free:
-        block, on = gk._block_c(state, geo, p, C.sign)
-        react = C.is_gk & on
-        if react.any():
-            target = np.where(react, block, target)
-            sprint = sprint | react
+    Every field of those columns is written (they need not be idle); the
+    other columns are untouched. ``cols`` is usually ``players`` itself (the
+    env's full controls buffer).
+    """
+    ks = _check_keeper_strategy(keeper_strategy)
+    A = _arrays(geo)
+    p, _ = _players_cols(A, players, state.n_players)
+    _run(state, A, p, _check_cols(cols, p.shape[0], out), ks, out)
 
-    # ---- the ball owner (at most one per env); each block only runs where needed
-    slot = np.where(owned, C.slot_of[o], -1)
-    if (slot >= 0).any():
-        rows = np.arange(B)
-        oz = z[rows, o]                                               # (B,)
-        osign = geo.sign[o]
-        o_gk = geo.is_gk[o]
-        rel = z - oz[:, None]                                         # (B, P)
-        dist = np.abs(rel)
-        opp_m = C.opp_all[o]                                          # (B, P)
-        goal = osign * C.L
-        dgoal = np.abs(goal - oz)
-        shoot = (dgoal <= SHOOT_ALWAYS) & ~o_gk
-        in_range = (dgoal <= C.range_all[o]) & ~o_gk & ~shoot
-        su = np.zeros(B, complex)
-        if in_range.any() or shoot.any():
-            # Shots: the clearest of centre / near post / far post.
-            py = geo.pitch.goal_width / 2.0 - POST_INSET
-            side = np.where(bz.imag >= 0.0, py, -py)
-            goals = goal[:, None] + 1j * side[:, None] * _SHOT_Y                 # (B, 3)
-            clear = _clearance(np.broadcast_to(bz[:, None], goals.shape), goals, z[:, None, :],
-                               opp_m[:, None, :])
-            best = clear.argmax(-1)
-            su, _ = _cunit(goals[rows, best] - bz)
-            shoot = shoot | (in_range & (clear[rows, best] >= SHOT_CLEAR))
-        # Pressed: an opponent within PRESS_DIST ahead (towards the goal).
-        gu, _ = _cunit(goal - oz)
-        opp_ahead = opp_m & ((rel * np.conj(gu)[:, None]).real > 0.0)
-        d_ahead = np.where(opp_ahead, dist, np.inf)
-        j = d_ahead.argmin(-1)
-        dj = d_ahead[rows, j]
-        want_pass = o_gk | ((dj <= PRESS_DIST) & ~shoot)
-        kicks = shoot.copy()
-        kickv = su * ph.max_kick_speed
-        lofts = np.zeros(B, dtype=bool)
-        if want_pass.any():
-            open_all = np.where(C.opp_all, np.abs(z[:, :, None] - z[:, None, :]), np.inf).min(-1)
-            ok = C.recv_all[o] & (dist >= PASS_MIN) & (dist <= PASS_MAX)
-            score = np.where(ok, np.minimum(open_all, 10.0) + 0.25 * osign[:, None] * rel.real,
-                             -np.inf)
-            r = score.argmax(-1)
-            lane = _clearance(bz, z[rows, r], z, opp_m)
-            recv_open = open_all[rows, r]
-            can_pass = ok[rows, r] & (lane >= LANE_CLEAR)
-            passes = want_pass & can_pass & (recv_open > np.where(o_gk, KEEPER_PASS_OPEN,
-                                                                  PRESS_DIST))
-            if passes.any():
-                kickv = np.where(passes, _pass_c(state, geo, bz, r), kickv)
-                kicks = kicks | passes
-            clears = o_gk & ~passes
-            if clears.any():
-                # The keeper's lofted clearance up-field, towards the ball's side.
-                cp = -goal + osign * CLEAR_DIST + 15j * np.where(bz.imag >= 0.0, 1.0, -1.0)
-                cu, cd = _cunit(cp - bz)
-                k = max(ph.loft_steps_per_mps, 1e-9)
-                kickv = np.where(clears, cu * np.minimum(np.sqrt(cd / (k * ph.dt)),
-                                                         ph.max_kick_speed), kickv)
-                kicks = kicks | clears
-                lofts = clears
-        drib = ~kicks
-        if drib.any():
-            # Dribble to goal, steering away from the nearest opponent ahead within AVOID_DIST.
-            left = (rel[rows, j] * np.conj(gu)).imag >= 0.0           # opponent on my left
-            w = np.where(np.isfinite(dj), np.clip((AVOID_DIST - dj) * (1.2 / AVOID_DIST), 0.0, 1.2),
-                         0.0)
-            ddir, _ = _cunit(gu * (1.0 + np.where(left, -1j, 1j) * w))
-            kickv = np.where(drib, ddir, kickv)
-        kind = np.where(mine, np.where(kicks, KIND_KICK, KIND_DRIBBLE)[:, None], kind)
-        vec = np.where(mine, kickv[:, None], vec)
-        loft = mine & lofts[:, None]
 
-    return _assemble(state, geo, p, kind, target, vec, sprint, min_speed, loft, owner=mine,
-                     tackle=tackle, catch=C.is_gk[None].repeat(B, 0))
+def _run(state: WorldState, A, p: np.ndarray, cols: np.ndarray, ks: int, c: Controls) -> None:
+    _bot_kernel(p, cols, ks, state.pos, state.vel, state.ball_pos, state.ball_vel, state.ball_air,
+                state.ball_owner, A.team, A.role, A.sign, A.home, A.prm, A.R, A.G, c.move,
+                c.sprint, c.dribble, c.face, c.kick, c.kick_vel, c.kick_loft, c.tackle, c.catch)

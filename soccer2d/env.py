@@ -29,7 +29,7 @@ from . import observations as obs_mod
 from . import physics, restarts
 from . import rng as rng_mod
 from .actions import commands, grf
-from .config import PhysicsConfig, PitchConfig, make_config
+from .config import make_config
 from .controls import Controls, as_index
 from .scenarios import SCENARIOS, Scenario, get_scenario, place
 from .state import WorldState
@@ -116,8 +116,8 @@ class VecEnv:
         self.controlled = np.array(ctrl, dtype=np.int64)
         self.bots = np.array([p for p in range(P) if p not in ctrl], dtype=np.int64)
         self._ctrl_index, self._bot_index = as_index(self.controlled), as_index(self.bots)
-        from .bots import bot_controls
-        self._bot_controls = bot_controls
+        from .bots import bot_controls_into
+        self._bot_controls_into = bot_controls_into
         self.num_envs = int(num_envs)
         self.n_agents = len(ctrl)
         self.action_mode, self.obs_name, self.rewards = action_mode, obs, rewards
@@ -201,7 +201,7 @@ class VecEnv:
         full = self._full
         full.clear()
         if self.bots.size:
-            full.overwrite(self._bot_index, self._bot_controls(s, geo, self.bots))
+            self._bot_controls_into(s, geo, self.bots, full, self.bots)
         if N:
             if self.action_mode == "grf":
                 a = grf.validate(actions, (B, N))

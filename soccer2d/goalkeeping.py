@@ -40,9 +40,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import jit
 from .controls import Controls
 from .physics import Geometry
-from .skills import KIND_SEEK, _assemble, _c, _check_players, _cunit, _f, _norm, _param, _unit
+from .skills import (_BOXW, _GW2, _HL, _PDEPTH, KIND_SEEK, _arrays, _check_players,
+                     _intent, _param, _players_cols, _store, _unit)
 from .state import WorldState
 
 LINE, BISECTOR, NARROW, PREDICT = 0, 1, 2, 3
@@ -54,6 +56,157 @@ NARROW_MAX = 6.0
 NARROW_NEAR = 10.0
 NARROW_FAR = 35.0
 NARROW_BALL_GAP = 1.0
+
+
+# ----------------------------------------------------------------------------- scalar rules
+# Written once as jitted scalar helpers (see :mod:`soccer2d.skills`); the bots call them too.
+
+@jit
+def _bisector_point(bx, by, gx, w):
+    """Bisector foot ``q`` on the goal line ``x = gx`` (posts at y = -w, +w) for a ball at b."""
+    d1 = np.sqrt((bx - gx) ** 2 + (by + w) ** 2)     # to p1 = (g, -w)
+    d2 = np.sqrt((bx - gx) ** 2 + (by - w) ** 2)     # to p2 = (g, +w)
+    return gx, w * ((d1 - d2) / max(d1 + d2, 1e-12))
+
+
+@jit
+def _bearing(x, y, rx, ry):
+    """Angle of (x, y) measured from the unit direction (rx, ry), in (-pi, pi]."""
+    return np.arctan2(y * rx - x * ry, x * rx + y * ry)
+
+
+@jit
+def _goal_bearings(bx, by, gx, w):
+    """Bearings (lo, hi) of the posts seen from the ball, from the direction of the goal centre."""
+    rx, ry, n = _unit(gx - bx, -by)
+    if not n > 1e-12:
+        rx, ry = 1.0, 0.0
+    a1 = _bearing(gx - bx, -w - by, rx, ry)
+    a2 = _bearing(gx - bx, w - by, rx, ry)
+    return min(a1, a2), max(a1, a2), rx, ry
+
+
+@jit
+def _covered_angle(bx, by, kx, ky, gx, w, reach):
+    lo, hi, rx, ry = _goal_bearings(bx, by, gx, w)
+    kbx, kby = kx - bx, ky - by
+    dk = np.sqrt(kbx * kbx + kby * kby)
+    if dk <= reach:
+        return hi - lo
+    phi = _bearing(kbx, kby, rx, ry)
+    half = np.arcsin(min(max(reach / max(dk, 1e-12), 0.0), 1.0))
+    return max(min(hi, phi + half) - max(lo, phi - half), 0.0)
+
+
+@jit
+def _strategy_target(bx, by, sgn, strategy, predicted_y, prm):
+    """Target of a keeper attacking along ``sgn`` under ``strategy`` (module docstring)."""
+    w = prm[_GW2]
+    gx = -sgn * prm[_HL]
+    if strategy == LINE:
+        return gx + sgn * LINE_DEPTH, min(max(by, -w), w)
+    if strategy == PREDICT:
+        ux, uy, dc = _unit(bx - gx, by - predicted_y)
+        r = min(BISECTOR_DEPTH, dc)
+        return gx + ux * r, predicted_y + uy * r
+    qx, qy = _bisector_point(bx, by, gx, w)
+    vx, vy = bx - qx, by - qy
+    dist = np.sqrt(vx * vx + vy * vy)
+    inv = 1.0 / max(dist, 1e-9)
+    if strategy == BISECTOR:
+        r = min(dist, BISECTOR_DEPTH)
+        return qx + vx * (r * inv), qy + vy * (r * inv)
+    # NARROW
+    frac = min(max((NARROW_FAR - dist) * (1.0 / (NARROW_FAR - NARROW_NEAR)), 0.0), 1.0)
+    r = BISECTOR_DEPTH + (NARROW_MAX - BISECTOR_DEPTH) * frac
+    r = max(min(r, dist - NARROW_BALL_GAP), 0.0)
+    zx, zy = qx + vx * (r * inv), qy + vy * (r * inv)
+    lo = min(gx, gx + sgn * prm[_PDEPTH])
+    hi = max(gx, gx + sgn * prm[_PDEPTH])
+    return min(max(zx, lo), hi), min(max(zy, -prm[_BOXW]), prm[_BOXW])
+
+
+@jit
+def _shot_block(bx, by, bvx, bvy, free, kx, ky, sgn, margin, prm):
+    """Block point of a keeper at (kx, ky) and whether the ball is on target (shot_block_point)."""
+    gx = -sgn * prm[_HL]
+    toward = bvx * -sgn > 1e-6
+    t = (gx - bx) / bvx if toward else 0.0                    # time to the goal line
+    on = toward and abs(by + bvy * t) <= prm[_GW2] + margin and free
+    vv = max(bvx * bvx + bvy * bvy, 1e-12)
+    s = min(max(((kx - bx) * bvx + (ky - by) * bvy) / vv, 0.0), t)
+    return bx + bvx * s, by + bvy * s, on
+
+
+# ----------------------------------------------------------------------------- kernels
+
+@jit
+def _bisector_kernel(ball, goal_x, w, out):
+    for i in range(ball.shape[0]):
+        out[i, 0], out[i, 1] = _bisector_point(ball[i, 0], ball[i, 1], goal_x[i], w)
+
+
+@jit
+def _angle_kernel(ball, keeper, goal_x, w, reach, covered, out):
+    for i in range(ball.shape[0]):
+        if covered:
+            out[i] = _covered_angle(ball[i, 0], ball[i, 1], keeper[i, 0], keeper[i, 1], goal_x[i],
+                                    w, reach)
+        else:
+            lo, hi, _, _ = _goal_bearings(ball[i, 0], ball[i, 1], goal_x[i], w)
+            out[i] = hi - lo
+
+
+@jit
+def _targets_kernel(keepers, strategy, predicted_y, sign, ball_pos, prm, out):
+    B, N = strategy.shape
+    for b in range(B):
+        for m in range(N):
+            out[b, m, 0], out[b, m, 1] = _strategy_target(
+                ball_pos[b, 0], ball_pos[b, 1], sign[keepers[m]], strategy[b, m],
+                predicted_y[b, m], prm)
+
+
+@jit
+def _block_kernel(keepers, margin, sign, pos, ball_pos, ball_vel, ball_owner, prm, point, on):
+    B, N = on.shape
+    for b in range(B):
+        for m in range(N):
+            k = keepers[m]
+            point[b, m, 0], point[b, m, 1], on[b, m] = _shot_block(
+                ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1], ball_owner[b] < 0,
+                pos[b, k, 0], pos[b, k, 1], sign[k], margin, prm)
+
+
+@jit
+def _strategy_controls_kernel(keepers, cols, strategy, predicted_y, react, sign, pos, vel,
+                              ball_pos, ball_vel, ball_owner, prm, move, c_sprint, c_dribble, face,
+                              kick, kick_vel, kick_loft, c_tackle, c_catch):
+    B, N = strategy.shape
+    for b in range(B):
+        bx, by = ball_pos[b, 0], ball_pos[b, 1]
+        for m in range(N):
+            k = keepers[m]
+            px, py = pos[b, k, 0], pos[b, k, 1]
+            tx, ty = _strategy_target(bx, by, sign[k], strategy[b, m], predicted_y[b, m], prm)
+            if react:
+                qx, qy, on = _shot_block(bx, by, ball_vel[b, 0], ball_vel[b, 1], ball_owner[b] < 0,
+                                         px, py, sign[k], 1.0, prm)
+                if on:
+                    tx, ty = qx, qy
+            it = _intent(KIND_SEEK, px, py, vel[b, k, 0], vel[b, k, 1], tx, ty, 0.0, 0.0, True,
+                         0.0, False, ball_owner[b] == k, bx, by, prm)
+            _store(b, cols[m], it, False, True, move, c_sprint, c_dribble, face, kick, kick_vel,
+                   kick_loft, c_tackle, c_catch)
+
+
+# ----------------------------------------------------------------------------- public
+
+def _points(x, name: str) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim < 1 or a.shape[-1] != 2:
+        raise ValueError(f"{name} must be points of shape (..., 2), got shape {a.shape}")
+    return a
 
 
 def bisector_point(ball: np.ndarray, goal_x: np.ndarray | float,
@@ -71,32 +224,29 @@ def bisector_point(ball: np.ndarray, goal_x: np.ndarray | float,
     float (..., 2): ``q = (|b p2| p1 + |b p1| p2) / (|b p1| + |b p2|)``
     (a ball on a post gives that post).
     """
-    ball = np.asarray(ball, dtype=float)
-    gx = np.broadcast_to(np.asarray(goal_x, dtype=float), ball.shape[:-1])
-    return _f(_bisector_c(_c(ball), gx, half_goal))
+    ball = _points(ball, "ball")
+    gx = _param(goal_x, ball.shape[:-1], "goal_x")
+    b2 = np.ascontiguousarray(ball).reshape(-1, 2)
+    out = np.empty_like(b2)
+    _bisector_kernel(b2, gx.reshape(-1), float(half_goal), out)
+    return out.reshape(ball.shape)
 
 
-def _bisector_c(b: np.ndarray, gx: np.ndarray, w: float) -> np.ndarray:
-    """Complex bisector foot ``q`` on the goal line ``x = gx`` (posts at y = -w, +w)."""
-    d1 = np.abs(b - (gx - 1j * w))     # to p1 = (g, -w)
-    d2 = np.abs(b - (gx + 1j * w))     # to p2 = (g, +w)
-    return gx + (1j * w) * ((d1 - d2) / np.maximum(d1 + d2, 1e-12))
-
-
-def _goal_bearings(ball, goal_x, half_goal):
-    b = _c(np.asarray(ball, dtype=float))
-    gx = np.broadcast_to(np.asarray(goal_x, dtype=float), b.shape)
-    ref, n = _cunit(gx - b)
-    ref = np.where(n > 1e-12, ref, 1.0)
-    a1 = np.angle((gx - 1j * half_goal - b) * np.conj(ref))
-    a2 = np.angle((gx + 1j * half_goal - b) * np.conj(ref))
-    return np.minimum(a1, a2), np.maximum(a1, a2), b, ref
+def _angles(ball, keeper, goal_x, half_goal: float, reach: float, covered: bool):
+    ball = _points(ball, "ball")
+    keeper = ball if keeper is None else _points(keeper, "keeper")
+    shape = np.broadcast_shapes(ball.shape, keeper.shape)
+    b2 = _param(ball, shape, "ball").reshape(-1, 2)
+    k2 = _param(keeper, shape, "keeper").reshape(-1, 2)
+    gx = _param(goal_x, shape[:-1], "goal_x").reshape(-1)
+    out = np.empty(b2.shape[0])
+    _angle_kernel(b2, k2, gx, float(half_goal), float(reach), covered, out)
+    return out.reshape(shape[:-1])[()]
 
 
 def goal_angle(ball: np.ndarray, goal_x: np.ndarray | float, half_goal: float) -> np.ndarray:
     """Angle (rad) the goal mouth subtends at the ball (..., 2), shape ``ball.shape[:-1]``."""
-    lo, hi, _, _ = _goal_bearings(ball, goal_x, half_goal)
-    return hi - lo
+    return _angles(ball, None, goal_x, half_goal, 0.0, False)
 
 
 def covered_angle(ball: np.ndarray, keeper: np.ndarray, goal_x: np.ndarray | float,
@@ -108,13 +258,7 @@ def covered_angle(ball: np.ndarray, keeper: np.ndarray, goal_x: np.ndarray | flo
     within ``reach`` of the ball blocks the whole angle. Returns shape
     ``ball.shape[:-1]``; divide by :func:`goal_angle` for a fraction.
     """
-    lo, hi, b, ref = _goal_bearings(ball, goal_x, half_goal)
-    kb = _c(np.asarray(keeper, dtype=float)) - b
-    dk = np.abs(kb)
-    phi = np.angle(kb * np.conj(ref))
-    half = np.arcsin(np.clip(reach / np.maximum(dk, 1e-12), 0.0, 1.0))
-    cov = np.maximum(np.minimum(hi, phi + half) - np.maximum(lo, phi - half), 0.0)
-    return np.where(dk <= reach, hi - lo, cov)
+    return _angles(ball, keeper, goal_x, half_goal, reach, True)
 
 
 def _check_strategy(strategy: np.ndarray, shape) -> np.ndarray:
@@ -127,51 +271,17 @@ def _check_strategy(strategy: np.ndarray, shape) -> np.ndarray:
     return s
 
 
-def _targets_c(state: WorldState, geo: Geometry, sgn: np.ndarray, strategy,
-               predicted_y: np.ndarray | None) -> np.ndarray:
-    """Complex (B, N) strategy targets; ``sgn`` (N,) attacking directions, strategy int
-    (B, N) or a single int."""
-    pitch = geo.pitch
-    w = pitch.goal_width / 2.0
-    gx = -sgn * pitch.half_length                                    # (N,)
-    b = _c(state.ball_pos)[:, None]                                  # (B, 1)
-    single = isinstance(strategy, (int, np.integer))
-    present = (np.arange(N_STRATEGIES) == int(strategy)) if single else \
-        (np.bincount(strategy.ravel(), minlength=N_STRATEGIES) > 0)
-    want = present.__getitem__
-    out = None if single else np.zeros(strategy.shape, complex)
-    if want(LINE):
-        line = (gx + sgn * LINE_DEPTH) + 1j * np.clip(b.imag, -w, w)
-        out = line if single else np.where(strategy == LINE, line, 0j)
-    if want(BISECTOR) or want(NARROW):
-        q = _bisector_c(b, gx, w)
-        v = b - q
-        dist = np.abs(v)
-        inv = 1.0 / np.maximum(dist, 1e-9)
-        if want(BISECTOR):
-            bis = q + v * (np.minimum(dist, BISECTOR_DEPTH) * inv)
-            out = bis if single else np.where(strategy == BISECTOR, bis, out)
-        if want(NARROW):
-            frac = np.clip((NARROW_FAR - dist) * (1.0 / (NARROW_FAR - NARROW_NEAR)), 0.0, 1.0)
-            r = BISECTOR_DEPTH + (NARROW_MAX - BISECTOR_DEPTH) * frac
-            r = np.maximum(np.minimum(r, dist - NARROW_BALL_GAP), 0.0)
-            z = q + v * (r * inv)
-            lo = np.minimum(gx, gx + sgn * pitch.penalty_depth)
-            hi = np.maximum(gx, gx + sgn * pitch.penalty_depth)
-            nar = np.clip(z.real, lo, hi) + 1j * np.clip(z.imag, -geo.box_half_w, geo.box_half_w)
-            out = nar if single else np.where(strategy == NARROW, nar, out)
-    if want(PREDICT):
-        if predicted_y is None:
-            raise ValueError("strategy PREDICT (3) needs predicted_y (B, N)")
-        py = _param(predicted_y, (state.n_envs, sgn.shape[0]), "predicted_y")
-        if not (np.isfinite(py).all() and (np.abs(py) <= w).all()):
-            raise ValueError(f"predicted_y must be a finite y inside the goal mouth, |y| <= {w}")
-        cpt = gx + 1j * py
-        uc, dc = _cunit(b - cpt)
-        pred = cpt + uc * np.minimum(BISECTOR_DEPTH, dc)
-        out = pred if single else np.where(strategy == PREDICT, pred, out)
-    return out if out.shape == (state.n_envs, sgn.shape[0]) else \
-        np.broadcast_to(out, (state.n_envs, sgn.shape[0]))
+def _check_predicted_y(predicted_y, strategy: np.ndarray, geo: Geometry) -> np.ndarray:
+    """predicted_y (B, N) where some strategy is PREDICT (zeros, unused, elsewhere)."""
+    if not (strategy == PREDICT).any():
+        return np.zeros(strategy.shape)
+    if predicted_y is None:
+        raise ValueError("strategy PREDICT (3) needs predicted_y (B, N)")
+    w = geo.pitch.goal_width / 2.0
+    py = _param(predicted_y, strategy.shape, "predicted_y")
+    if not (np.isfinite(py).all() and (np.abs(py) <= w).all()):
+        raise ValueError(f"predicted_y must be a finite y inside the goal mouth, |y| <= {w}")
+    return py
 
 
 def strategy_targets(state: WorldState, geo: Geometry, keepers: np.ndarray,
@@ -190,22 +300,11 @@ def strategy_targets(state: WorldState, geo: Geometry, keepers: np.ndarray,
     """
     k = _check_players(keepers, state.n_players)
     s = _check_strategy(strategy, (state.n_envs, k.shape[0]))
-    return _f(_targets_c(state, geo, geo.sign[k], s, predicted_y))
-
-
-def _block_c(state: WorldState, geo: Geometry, keepers: np.ndarray, sgn: np.ndarray,
-             margin: float = 1.0):
-    w = geo.pitch.goal_width / 2.0
-    gx = -sgn * geo.pitch.half_length
-    b = _c(state.ball_pos)[:, None]
-    v = _c(state.ball_vel)[:, None]
-    toward = (v.real * -sgn) > 1e-6
-    t = np.where(toward, (gx - b.real) / np.where(toward, v.real, 1.0), 0.0)   # time to line
-    on = toward & (np.abs(b.imag + v.imag * t) <= w + margin) & (state.ball_owner < 0)[:, None]
-    kp = _c(state.pos)[:, keepers]
-    vv = np.maximum(np.abs(v) ** 2, 1e-12)
-    s = np.clip(((kp - b) * np.conj(v)).real / vv, 0.0, t)
-    return b + v * s, on
+    py = _check_predicted_y(predicted_y, s, geo)
+    A = _arrays(geo)
+    out = np.empty((state.n_envs, k.shape[0], 2))
+    _targets_kernel(k, s, py, A.sign, state.ball_pos, A.prm, out)
+    return out
 
 
 def shot_block_point(state: WorldState, geo: Geometry, keepers: np.ndarray,
@@ -223,8 +322,12 @@ def shot_block_point(state: WorldState, geo: Geometry, keepers: np.ndarray,
     on_target : bool (B, N)
     """
     k = _check_players(keepers, state.n_players)
-    point, on = _block_c(state, geo, k, geo.sign[k], margin)
-    return _f(point), on
+    A = _arrays(geo)
+    B, N = state.n_envs, k.shape[0]
+    point, on = np.empty((B, N, 2)), np.empty((B, N), dtype=bool)
+    _block_kernel(k, float(margin), A.sign, state.pos, state.ball_pos, state.ball_vel,
+                  state.ball_owner, A.prm, point, on)
+    return point, on
 
 
 def strategy_controls(state: WorldState, geo: Geometry, keepers: np.ndarray,
@@ -236,14 +339,14 @@ def strategy_controls(state: WorldState, geo: Geometry, keepers: np.ndarray,
     sprints to the block point instead; the positioning is the strategy, the
     reaction is the same for all four.
     """
-    k = _check_players(keepers, state.n_players)
+    A = _arrays(geo)
+    k, cols = _players_cols(A, keepers, state.n_players)
     B, N = state.n_envs, k.shape[0]
     s = _check_strategy(strategy, (B, N))
-    target = _targets_c(state, geo, geo.sign[k], s, predicted_y)
-    if react:
-        point, on = _block_c(state, geo, k, geo.sign[k])
-        target = np.where(on, point, target)
-    c = _assemble(state, geo, k, np.full((B, N), KIND_SEEK), target, np.zeros((B, N), complex),
-                  np.ones((B, N), dtype=bool))
-    c.catch[:] = True
+    py = _check_predicted_y(predicted_y, s, geo)
+    c = Controls.idle(B, N)
+    _strategy_controls_kernel(k, cols, s, py, bool(react), A.sign, state.pos, state.vel,
+                              state.ball_pos, state.ball_vel, state.ball_owner, A.prm, c.move,
+                              c.sprint, c.dribble, c.face, c.kick, c.kick_vel, c.kick_loft,
+                              c.tackle, c.catch)
     return c

@@ -32,7 +32,7 @@ from gymnasium import spaces
 
 from . import observations as obs_mod
 from . import rng as rng_mod
-from .actions import commands, grf
+from .actions import commands
 from .env import VecEnv
 
 RENDER_MODES = ("rgb_array",)

@@ -26,7 +26,7 @@ import numpy as np
 
 from ._jit import jit
 from .physics import Geometry
-from .state import GOALKEEPER, WorldState
+from .state import WorldState
 
 OBS_NAMES = ("raw", "simple", "minimap", "tabular")
 SMM_HEIGHT, SMM_WIDTH, SMM_FRAMES = 72, 96, 4

@@ -5,7 +5,10 @@ skills (positioning, dribbling, kicking), then collaborative ones (passing,
 interception), then adversarial ones (shooting, goaltending). This module is
 the individual layer: each skill maps the world state to the low-level
 :class:`~soccer2d.controls.Controls` of a list of players, for the whole batch
-at once (no Python loop over envs or players).
+at once (no Python loop over envs or players: the rules are written once as
+scalar helpers called from loops over envs and players that numba compiles,
+see :mod:`soccer2d._jit`; :mod:`soccer2d.goalkeeping` and
+:mod:`soccer2d.bots` call the same helpers).
 
 Every skill has the signature ``skill(state, geo, players, ...params)`` where
 ``players`` is an int array (N,) of player indices and each parameter has
@@ -73,6 +76,7 @@ import weakref
 
 import numpy as np
 
+from ._jit import jit
 from .config import PhysicsConfig
 from .controls import Controls
 from .physics import Geometry
@@ -96,65 +100,39 @@ _ANG = np.deg2rad(np.arange(8) * 45.0)
 _DRIBBLE_DIRS = np.stack([np.cos(_ANG), np.sin(_ANG)], axis=1)  # (8, 2) attacking frame
 _DRIBBLE_DIRS[np.abs(_DRIBBLE_DIRS) < 1e-12] = 0.0
 
+# Skill operations of the kernels (the public skills; the discrete actions map onto them).
+OP_HOLD, OP_SEEK, OP_INTERCEPT, OP_DRIBBLE, OP_PASS, OP_SHOOT = range(6)
 
-# ----------------------------------------------------------------------------- helpers
-# Internally 2-D vectors are complex numbers ``x + iy`` (a zero-copy view of a
-# (..., 2) float64 array): a norm, a rotation or a dot product is then one
-# numpy call, which matters at batch size 1 where the per-call overhead
-# dominates. Public functions take and return (..., 2) float arrays.
-
-def _c(a: np.ndarray) -> np.ndarray:
-    """(..., 2) float -> (...) complex (a view when possible; never write into it)."""
-    if a.dtype != np.float64 or not a.flags.c_contiguous:
-        a = np.ascontiguousarray(a, dtype=np.float64)
-    return a.view(np.complex128)[..., 0]
+# Indices into the packed parameter vector of the kernels (physics block, then pitch block).
+(_DT, _ACC, _SACC, _TOP, _STOP, _PDEC, _BDEC, _ADEC, _BSTOP, _LAND, _CTRLR, _MAXKICK, _LOFTK,
+ _HL, _HW, _GW2, _BOXW, _PDEPTH) = range(18)
 
 
-def _f(z: np.ndarray) -> np.ndarray:
-    """(...) complex -> (..., 2) float."""
-    z = np.asarray(z, dtype=np.complex128)
-    if not z.flags.c_contiguous:
-        z = z.copy()
-    return z[..., None].view(np.float64)
+# ----------------------------------------------------------------------------- tables
+# The rules are written once, as jitted scalar helpers called from loops over
+# envs and players (see :mod:`soccer2d._jit`); the Python functions validate,
+# allocate and call one kernel. Constants of a roster are computed once per
+# Geometry and cached.
+
+def _param_vector(physics: PhysicsConfig, pitch=None) -> np.ndarray:
+    """The packed float64 parameters (``_DT`` ...) of the kernels; NaN pitch block without pitch."""
+    ph = physics
+    v = [ph.dt, ph.accel, ph.sprint_accel, ph.top_speed, ph.sprint_top_speed, ph.player_decay,
+         ph.ball_decay, ph.ball_air_decay, ph.ball_stop_speed, ph.landing_factor,
+         ph.control_radius, ph.max_kick_speed, max(ph.loft_steps_per_mps, 1e-9)]
+    if pitch is None:
+        v += [np.nan] * 5
+    else:
+        v += [pitch.half_length, pitch.half_width, pitch.goal_width / 2.0,
+              pitch.penalty_width / 2.0, pitch.penalty_depth]
+    out = np.array(v, dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
-def _norm(v: np.ndarray) -> np.ndarray:
-    return np.hypot(v[..., 0], v[..., 1])
-
-
-def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit vectors (zero vectors stay zero) and norms over the last axis."""
-    n = _norm(v)
-    return v / np.where(n > 1e-9, n, 1.0)[..., None], n
-
-
-def _cunit(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Complex unit vectors (0 stays 0) and norms."""
-    n = np.abs(z)
-    return z / np.maximum(n, 1e-9), n
-
-
-def _check_players(players: np.ndarray, n_players: int) -> np.ndarray:
-    p = np.asarray(players)
-    if p.ndim != 1 or not np.issubdtype(p.dtype, np.integer):
-        raise TypeError(f"players must be a 1-D integer array of player indices, got "
-                        f"dtype {p.dtype} and shape {p.shape}")
-    if p.size and (p.min() < 0 or p.max() >= n_players):
-        raise ValueError(f"player indices must be in [0, {n_players}), got {p.tolist()}")
-    return p.astype(np.int64, copy=False)
-
-
-def _param(x, shape: tuple[int, ...], name: str, dtype=float) -> np.ndarray:
-    try:
-        return np.broadcast_to(np.asarray(x, dtype=dtype), shape)
-    except ValueError:
-        raise ValueError(f"{name} must be broadcastable to shape {shape}, "
-                         f"got shape {np.shape(x)}") from None
-
-
-def _check_finite(x: np.ndarray, name: str) -> None:
-    if not np.isfinite(x).all():
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
+@functools.lru_cache(maxsize=32)
+def _physics_params(physics: PhysicsConfig) -> np.ndarray:
+    return _param_vector(physics)
 
 
 @functools.lru_cache(maxsize=32)
@@ -176,6 +154,68 @@ def _reach_tables(physics: PhysicsConfig, horizon: int) -> tuple[np.ndarray, np.
     R.setflags(write=False)
     G.setflags(write=False)
     return R, G
+
+
+class _Arrays:
+    """Per-Geometry constants handed to the kernels, computed once."""
+
+    def __init__(self, geo: Geometry):
+        self.prm = _param_vector(geo.physics, geo.pitch)
+        self.R, self.G = _reach_tables(geo.physics, INTERCEPT_HORIZON)
+        self.team = np.ascontiguousarray(geo.team, dtype=np.int64)
+        self.role = np.ascontiguousarray(geo.roster.role, dtype=np.int64)
+        self.sign = np.ascontiguousarray(geo.sign, dtype=np.float64)
+        self.home = np.ascontiguousarray(geo.roster.home, dtype=np.float64)
+        self.n_players = int(self.team.shape[0])
+        self.players: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+
+_ARRAYS: "weakref.WeakKeyDictionary[Geometry, _Arrays]" = weakref.WeakKeyDictionary()
+
+
+def _arrays(geo: Geometry) -> _Arrays:
+    a = _ARRAYS.get(geo)
+    if a is None:
+        a = _ARRAYS[geo] = _Arrays(geo)
+    return a
+
+
+def _check_players(players: np.ndarray, n_players: int) -> np.ndarray:
+    p = np.asarray(players)
+    if p.ndim != 1 or not np.issubdtype(p.dtype, np.integer):
+        raise TypeError(f"players must be a 1-D integer array of player indices, got "
+                        f"dtype {p.dtype} and shape {p.shape}")
+    if p.size and (p.min() < 0 or p.max() >= n_players):
+        raise ValueError(f"player indices must be in [0, {n_players}), got {p.tolist()}")
+    return np.ascontiguousarray(p, dtype=np.int64)
+
+
+def _players_cols(A: _Arrays, players, n_players: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validated players (N,) int64 and the columns ``0 .. N-1``; cached per players array."""
+    key = players.tobytes() if (isinstance(players, np.ndarray) and players.dtype == np.int64
+                                and players.ndim == 1) else None
+    hit = A.players.get(key) if key is not None else None
+    if hit is None or n_players != A.n_players:
+        if n_players != A.n_players:
+            raise ValueError(f"state has {n_players} players, the roster {A.n_players}")
+        p = _check_players(players, n_players)
+        hit = (p, np.arange(p.shape[0], dtype=np.int64))
+        if len(A.players) < 64:
+            A.players[p.tobytes()] = hit
+    return hit
+
+
+def _param(x, shape: tuple[int, ...], name: str, dtype=float) -> np.ndarray:
+    try:
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=dtype), shape))
+    except ValueError:
+        raise ValueError(f"{name} must be broadcastable to shape {shape}, "
+                         f"got shape {np.shape(x)}") from None
+
+
+def _check_finite(x: np.ndarray, name: str) -> None:
+    if not np.isfinite(x).all():
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
 
 
 _MATES: "weakref.WeakKeyDictionary[Geometry, np.ndarray]" = weakref.WeakKeyDictionary()
@@ -202,118 +242,309 @@ def teammates_table(geo: Geometry) -> np.ndarray:
     return t
 
 
-# ----------------------------------------------------------------------------- primitives
+# ----------------------------------------------------------------------------- scalar rules
 
-def _seek(pos: np.ndarray, vel: np.ndarray, target: np.ndarray, sprint,
-          ph: PhysicsConfig, min_speed=0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Arrive steering on complex (B, N) arrays: the move command and the facing."""
-    dz = target - pos
-    dist = np.abs(dz)
-    u = dz / np.maximum(dist, 1e-9)
-    if isinstance(sprint, (bool, np.bool_)):
-        top = ph.sprint_top_speed if sprint else ph.top_speed
-        inv_acc = 1.0 / ((ph.sprint_accel if sprint else ph.accel) * ph.dt)
-    else:
-        top = np.where(sprint, ph.sprint_top_speed, ph.top_speed)
-        inv_acc = np.where(sprint, 1.0 / (ph.sprint_accel * ph.dt), 1.0 / (ph.accel * ph.dt))
+@jit
+def _unit(x, y):
+    """``(x, y) / max(|(x, y)|, 1e-9)`` (a zero vector stays zero) and the norm."""
+    n = np.sqrt(x * x + y * y)
+    r = max(n, 1e-9)
+    return x / r, y / r, n
+
+
+@jit
+def _seek(px, py, vx, vy, tx, ty, sprint, min_speed, prm):
+    """Arrive steering of one player at (px, py) with velocity (vx, vy): move and facing."""
+    ux, uy, dist = _unit(tx - px, ty - py)
+    d, dt = prm[_PDEC], prm[_DT]
+    top = prm[_STOP] if sprint else prm[_TOP]
+    inv_acc = 1.0 / ((prm[_SACC] if sprint else prm[_ACC]) * dt)
     # arrive profile dist (1 - d) / dt, at least min_speed, at most top and dist / dt
-    speed = np.minimum(np.maximum(dist * ((1.0 - ph.player_decay) / ph.dt), min_speed),
-                       np.minimum(dist * (1.0 / ph.dt), top))
-    move = (u * speed - ph.player_decay * vel) * inv_acc
-    move /= np.maximum(np.abs(move), 1.0)
-    face = np.where(dist > FACE_MIN_DIST, u, 0.0)
-    return move, face
+    speed = min(max(dist * ((1.0 - d) / dt), min_speed), min(dist * (1.0 / dt), top))
+    mx = (ux * speed - d * vx) * inv_acc
+    my = (uy * speed - d * vy) * inv_acc
+    m = max(np.sqrt(mx * mx + my * my), 1.0)
+    if dist > FACE_MIN_DIST:
+        return mx / m, my / m, ux, uy
+    return mx / m, my / m, 0.0, 0.0
 
 
-def _assemble(state: WorldState, geo: Geometry, players: np.ndarray, kind: np.ndarray,
-              target: np.ndarray, vec: np.ndarray, sprint,
-              min_speed=0.0, loft=False, owner: np.ndarray | None = None,
-              tackle: np.ndarray | None = None, catch: np.ndarray | None = None) -> Controls:
-    """Controls (B, N) from per-player primitive intents (complex ``target``, ``vec``).
+@jit
+def _intent(kind, px, py, vx, vy, tx, ty, wx, wy, sprint, min_speed, loft, owner, bx, by, prm):
+    """One player's controls from his primitive intent, as a tuple for :func:`_store`.
 
-    ``kind`` (B, N): ``KIND_SEEK`` (arrive at ``target``), ``KIND_DRIBBLE``
-    (dribble along ``vec``) or ``KIND_KICK`` (kick with velocity ``vec``: the
-    owner kicks and brakes, anyone else sprints to the ball with kick set).
+    ``kind``: ``KIND_SEEK`` (arrive at ``t``), ``KIND_DRIBBLE`` (dribble along
+    ``w``) or ``KIND_KICK`` (kick with velocity ``w``: the owner kicks and
+    brakes, anyone else sprints to the ball (bx, by) with kick set). Returns
+    (move x, move y, face x, face y, sprint, dribble, kick, kick_vel x, kick_vel y, loft).
     """
-    ph = geo.physics
-    pos = _c(state.pos)[:, players]
-    vel = _c(state.vel)[:, players]
-    shape = kind.shape
-    if owner is None:
-        owner = state.ball_owner[:, None] == players[None, :]
-    kick = kind == KIND_KICK
-    any_kick = kick.any()
-    drib = kind == KIND_DRIBBLE
-    any_drib = drib.any()
-    if any_kick:
-        chase = kick & ~owner
-        own_kick = kick & owner
-        tgt = np.where(chase, _c(state.ball_pos)[:, None], np.where(own_kick, pos, target))
-        sprint = sprint | chase
-        min_speed = np.where(chase, ph.sprint_top_speed, min_speed)
+    is_kick = kind == KIND_KICK
+    is_drib = kind == KIND_DRIBBLE
+    own_kick = is_kick and owner
+    if is_kick:
+        if owner:
+            tx, ty = px, py
+        else:
+            tx, ty, sprint, min_speed = bx, by, True, prm[_STOP]
+    if is_drib:
+        sprint = False
+    mx, my, fx, fy = _seek(px, py, vx, vy, tx, ty, sprint, min_speed, prm)
+    if is_drib or own_kick:
+        ux, uy, _ = _unit(wx, wy)
+        if is_drib:
+            mx, my = ux, uy
+        fx, fy = ux, uy
+    if not is_kick:
+        wx, wy = 0.0, 0.0
+    return mx, my, fx, fy, sprint, is_drib, is_kick, wx, wy, is_kick and loft
+
+
+@jit
+def _store(b, n, it, tackle, catch, move, c_sprint, c_dribble, face, kick, kick_vel, kick_loft,
+           c_tackle, c_catch):
+    """Write an :func:`_intent` tuple, ``tackle`` and ``catch`` into column ``n`` of env ``b``."""
+    move[b, n, 0], move[b, n, 1] = it[0], it[1]
+    face[b, n, 0], face[b, n, 1] = it[2], it[3]
+    c_sprint[b, n] = it[4]
+    c_dribble[b, n] = it[5]
+    kick[b, n] = it[6]
+    kick_vel[b, n, 0], kick_vel[b, n, 1] = it[7], it[8]
+    kick_loft[b, n] = it[9]
+    c_tackle[b, n] = tackle
+    c_catch[b, n] = catch
+
+
+@jit
+def _ball_path_into(bx, by, bvx, bvy, air, owned, prm, out):
+    """Predicted ball positions after 0 .. H steps into ``out`` (H + 1, 2) (predict_ball_path)."""
+    H = out.shape[0] - 1
+    speed = np.sqrt(bvx * bvx + bvy * bvy)
+    A = np.ceil(air) if air > 0.0 else 0.0          # airborne steps left
+    land = prm[_LAND] if A > 0.0 else 1.0
+    f = 1.0                                           # speed factor of step k + 1
+    disp = 0.0
+    out[0, 0], out[0, 1] = bx, by
+    for k in range(H):
+        fac = f
+        if owned:
+            fac = 1.0
+        elif k >= A and k > 0 and speed * fac < prm[_BSTOP]:
+            fac = 0.0
+        disp += fac * prm[_DT]
+        out[k + 1, 0], out[k + 1, 1] = bx + bvx * disp, by + bvy * disp
+        if k + 1 < A:
+            f *= prm[_ADEC]
+        elif k + 1 == A:
+            f *= prm[_ADEC] * land
+        else:
+            f *= prm[_BDEC]
+
+
+@jit
+def _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, out):
+    """The predicted path of env ``b``'s ball into ``out`` (H + 1, 2)."""
+    _ball_path_into(ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1], ball_air[b],
+                    ball_owner[b] >= 0, prm, out)
+
+
+@jit
+def _intercept(px, py, vx, vy, path, R, G, prm):
+    """Earliest reachable point of ``path`` (H + 1, 2): point, step and the speed it needs."""
+    H = path.shape[0] - 1
+    steps = H
+    for k in range(H + 1):
+        dx = path[k, 0] - (px + vx * G[k])
+        dy = path[k, 1] - (py + vy * G[k])
+        if np.sqrt(dx * dx + dy * dy) <= R[k] + prm[_CTRLR]:
+            steps = k
+            break
+    ix, iy = path[steps, 0], path[steps, 1]
+    dx, dy = ix - px, iy - py
+    need = min(np.sqrt(dx * dx + dy * dy) / (max(steps, 1) * prm[_DT]), prm[_STOP])
+    return ix, iy, steps, need
+
+
+@jit
+def _pass_velocity(sx, sy, rpx, rpy, rvx, rvy, lofted, arrive_speed, prm):
+    """Kick velocity of a pass from (sx, sy) to a receiver at rp moving with rv, leading him."""
+    d, dt, k, vmax = prm[_BDEC], prm[_DT], prm[_LOFTK], prm[_MAXKICK]
+    c1 = (1.0 - d) / dt
+    ax, ay = rpx, rpy
+    for _ in range(2):
+        D = np.sqrt((ax - sx) ** 2 + (ay - sy) ** 2)
+        if lofted:
+            T = k * dt * min(np.sqrt(D / (k * dt)), vmax)
+        else:
+            v_g = min(D * c1 + arrive_speed, vmax)
+            if d < 1.0:
+                ratio = max(1.0 - D * c1 / v_g, d ** INTERCEPT_HORIZON)
+                T = np.log(ratio) * (dt / np.log(d))
+            else:  # no rolling friction: constant speed
+                T = D / v_g
+        ax, ay = rpx + rvx * T, rpy + rvy * T
+    ux, uy, D = _unit(ax - sx, ay - sy)
+    if lofted:
+        v = min(np.sqrt(D / (k * dt)), vmax)
     else:
-        tgt = target
-    if any_drib:
-        sprint = sprint & ~drib
-    move, face = _seek(pos, vel, tgt, sprint, ph, min_speed)
-    if any_drib or any_kick:
-        vu = vec / np.maximum(np.abs(vec), 1e-9)
-        if any_drib:
-            move = np.where(drib, vu, move)
-        face = np.where(drib | own_kick if any_kick else drib, vu, face)
-        kick_vel = np.where(kick, vec, 0.0) if any_kick else np.zeros(shape, complex)
-    else:
-        kick_vel = np.zeros(shape, complex)
-    if isinstance(sprint, np.ndarray) and sprint.shape == shape:
-        sp = sprint
-    else:
-        sp = np.full(shape, bool(sprint)) if np.ndim(sprint) == 0 else \
-            np.array(np.broadcast_to(sprint, shape))
-    zb = np.zeros(shape, dtype=bool)
-    return Controls(move=move[..., None].view(np.float64), sprint=sp, dribble=drib,
-                    face=face[..., None].view(np.float64), kick=kick,
-                    kick_vel=kick_vel[..., None].view(np.float64),
-                    kick_loft=(kick & loft) if any_kick else zb.copy(),
-                    tackle=zb if tackle is None else tackle,
-                    catch=zb.copy() if catch is None else catch)
+        v = min(D * c1 + arrive_speed, vmax)
+    return ux * v, uy * v
 
 
-@functools.lru_cache(maxsize=32)
-def _decay_powers(physics: PhysicsConfig, horizon: int) -> np.ndarray:
-    k = np.arange(horizon, dtype=float)
-    out = physics.ball_decay ** k
-    out.setflags(write=False)
-    return out
+@jit
+def _shot_velocity(bx, by, tx, ty, power, prm):
+    """Kick velocity of a shot from the ball at (bx, by) at (tx, ty): ``power * max_kick_speed``."""
+    ux, uy, _ = _unit(tx - bx, ty - by)
+    v = power * prm[_MAXKICK]
+    return ux * v, uy * v
 
 
-def _path(physics: PhysicsConfig, horizon: int, ball_pos: np.ndarray, ball_vel: np.ndarray,
-          ball_air: np.ndarray, owned: np.ndarray) -> np.ndarray:
-    """Complex (M, horizon + 1) predicted ball positions of M balls (see predict_ball_path)."""
-    H = int(horizon)
-    speed = np.abs(ball_vel)[:, None]
-    if (ball_air <= 0).all():
-        factor = _decay_powers(physics, H)[None, :]
-        factor = np.where(speed * factor < physics.ball_stop_speed, 0.0, factor)
-        factor[:, 0] = 1.0
-    else:
-        k = np.arange(H, dtype=float)[None, :]  # the velocity used by step k + 1
-        A = np.ceil(ball_air)[:, None]
-        land = np.where(A > 0, physics.landing_factor, 1.0)
-        factor = np.where(k < A, physics.ball_air_decay ** k,
-                          physics.ball_air_decay ** A * land * physics.ball_decay ** (k - A))
-        factor = np.where((k >= A) & (speed * factor < physics.ball_stop_speed) & (k > 0),
-                          0.0, factor)
-    if owned.any():
-        factor = np.where(owned[:, None], 1.0, factor)
-    disp = np.zeros((factor.shape[0], H + 1))
-    np.cumsum(factor * physics.dt, axis=1, out=disp[:, 1:])
-    return ball_pos[:, None] + ball_vel[:, None] * disp
+@jit
+def _goal_point(k, sign, ball_y, inset, prm):
+    """Point ``k`` (0 centre, 1 near post, 2 far post) of the goal attacked along ``sign``."""
+    py = prm[_GW2] - inset
+    side = py if ball_y >= 0.0 else -py
+    y = 0.0 if k == 0 else (side if k == 1 else -side)
+    return sign * prm[_HL], y
 
 
-def _ball_path(state: WorldState, physics: PhysicsConfig, horizon: int) -> np.ndarray:
-    return _path(physics, horizon, _c(state.ball_pos), _c(state.ball_vel), state.ball_air,
-                 state.ball_owner >= 0)
+@jit
+def _skill_intent(b, p, op, tx, ty, recv, flag, power, pos, vel, ball_pos, ball_vel, ball_air,
+                  ball_owner, prm, R, G, path):
+    """The :func:`_intent` of player ``p`` of env ``b`` performing skill ``op``.
 
+    ``OP_HOLD``; ``OP_SEEK`` to (tx, ty), sprinting if ``flag``; ``OP_INTERCEPT``
+    (the owner holds, sprinting if ``flag``); ``OP_DRIBBLE`` along (tx, ty);
+    ``OP_PASS`` to ``recv``, lofted if ``flag``; ``OP_SHOOT`` at (tx, ty) with ``power``.
+    """
+    px, py, vx, vy = pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1]
+    bx, by = ball_pos[b, 0], ball_pos[b, 1]
+    owner = ball_owner[b] == p
+    kind, gx, gy, wx, wy = KIND_SEEK, px, py, 0.0, 0.0
+    sprint, min_speed, loft = False, 0.0, False
+    if op == OP_SEEK:
+        gx, gy, sprint = tx, ty, flag
+    elif op == OP_INTERCEPT:
+        if owner:
+            sprint = flag
+        else:
+            _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
+            gx, gy, _, min_speed = _intercept(px, py, vx, vy, path, R, G, prm)
+            sprint = True
+    elif op == OP_DRIBBLE:
+        kind, wx, wy = KIND_DRIBBLE, tx, ty
+    elif op == OP_PASS:
+        kind, loft = KIND_KICK, flag
+        wx, wy = _pass_velocity(bx, by, pos[b, recv, 0], pos[b, recv, 1], vel[b, recv, 0],
+                                vel[b, recv, 1], flag, PASS_ARRIVE_SPEED, prm)
+    elif op == OP_SHOOT:
+        kind = KIND_KICK
+        wx, wy = _shot_velocity(bx, by, tx, ty, power, prm)
+    return _intent(kind, px, py, vx, vy, gx, gy, wx, wy, sprint, min_speed, loft, owner, bx, by,
+                   prm)
+
+
+# ----------------------------------------------------------------------------- kernels
+
+@jit
+def _skill_ops_kernel(op, xy, recv, flag, power, players, cols, pos, vel, ball_pos, ball_vel,
+                      ball_air, ball_owner, prm, R, G, move, c_sprint, c_dribble, face, kick,
+                      kick_vel, kick_loft, c_tackle, c_catch):
+    B, N = recv.shape
+    path = np.empty((R.shape[0], 2))
+    for b in range(B):
+        for m in range(N):
+            it = _skill_intent(b, players[m], op, xy[b, m, 0], xy[b, m, 1], recv[b, m],
+                               flag[b, m], power[b, m], pos, vel, ball_pos, ball_vel, ball_air,
+                               ball_owner, prm, R, G, path)
+            _store(b, cols[m], it, False, False, move, c_sprint, c_dribble, face, kick, kick_vel,
+                   kick_loft, c_tackle, c_catch)
+
+
+@jit
+def _skill_actions_kernel(actions, players, cols, pos, vel, ball_pos, ball_vel, ball_air,
+                          ball_owner, sign, home, mates, dribble_dirs, prm, R, G, move, c_sprint,
+                          c_dribble, face, kick, kick_vel, kick_loft, c_tackle, c_catch):
+    B, N = actions.shape
+    path = np.empty((R.shape[0], 2))
+    for b in range(B):
+        for m in range(N):
+            a, p = actions[b, m], players[m]
+            op, tx, ty, recv = OP_HOLD, 0.0, 0.0, 0
+            if a == 1:
+                op, tx, ty = OP_SEEK, home[p, 0], home[p, 1]
+            elif a == 2:
+                op = OP_INTERCEPT
+            elif 3 <= a <= 10:
+                op, tx, ty = OP_DRIBBLE, dribble_dirs[a - 3, 0] * sign[p], dribble_dirs[a - 3, 1] * sign[p]
+            elif 11 <= a <= 13:
+                op = OP_SHOOT
+                tx, ty = _goal_point(a - 11, sign[p], ball_pos[b, 1], POST_INSET, prm)
+            elif a >= N_FIXED_SKILLS:
+                op, recv = OP_PASS, mates[p, a - N_FIXED_SKILLS]
+            it = _skill_intent(b, p, op, tx, ty, recv, False, 1.0, pos, vel, ball_pos, ball_vel,
+                               ball_air, ball_owner, prm, R, G, path)
+            _store(b, cols[m], it, False, False, move, c_sprint, c_dribble, face, kick, kick_vel,
+                   kick_loft, c_tackle, c_catch)
+
+
+@jit
+def _path_kernel(ball_pos, ball_vel, ball_air, ball_owner, prm, out):
+    for b in range(out.shape[0]):
+        _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, out[b])
+
+
+@jit
+def _intercept_kernel(players, pos, vel, ball_pos, ball_vel, ball_air, ball_owner, prm, R, G,
+                      point, steps):
+    B, N = steps.shape
+    path = np.empty((R.shape[0], 2))
+    for b in range(B):
+        _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
+        for m in range(N):
+            p = players[m]
+            point[b, m, 0], point[b, m, 1], steps[b, m], _ = _intercept(
+                pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1], path, R, G, prm)
+
+
+@jit
+def _pass_kernel(receivers, lofted, arrive_speed, pos, vel, ball_pos, prm, out):
+    B, N = receivers.shape
+    for b in range(B):
+        for m in range(N):
+            r = receivers[b, m]
+            out[b, m, 0], out[b, m, 1] = _pass_velocity(
+                ball_pos[b, 0], ball_pos[b, 1], pos[b, r, 0], pos[b, r, 1], vel[b, r, 0],
+                vel[b, r, 1], lofted[b, m], arrive_speed, prm)
+
+
+@jit
+def _goal_targets_kernel(players, sign, ball_pos, inset, prm, out):
+    B, N = out.shape[0], out.shape[1]
+    for b in range(B):
+        for m in range(N):
+            for k in range(3):
+                out[b, m, k, 0], out[b, m, k, 1] = _goal_point(k, sign[players[m]], ball_pos[b, 1],
+                                                               inset, prm)
+
+
+def _run_ops(state: WorldState, geo: Geometry, p: np.ndarray, op: int, xy=None, recv=None,
+             flag=None, power=None) -> Controls:
+    """Controls (B, N) of skill ``op`` for the validated players ``p`` with (B, N, ...) args."""
+    A = _arrays(geo)
+    B, N = state.n_envs, p.shape[0]
+    xy = np.zeros((B, N, 2)) if xy is None else xy
+    recv = np.zeros((B, N), dtype=np.int64) if recv is None else recv
+    flag = np.zeros((B, N), dtype=bool) if flag is None else flag
+    power = np.ones((B, N)) if power is None else power
+    c = Controls.idle(B, N)
+    _skill_ops_kernel(op, xy, recv, flag, power, p, np.arange(N, dtype=np.int64), state.pos,
+                      state.vel, state.ball_pos, state.ball_vel, state.ball_air, state.ball_owner,
+                      A.prm, A.R, A.G, c.move, c.sprint, c.dribble, c.face, c.kick, c.kick_vel,
+                      c.kick_loft, c.tackle, c.catch)
+    return c
+
+
+# ----------------------------------------------------------------------------- primitives
 
 def predict_ball_path(state: WorldState, physics: PhysicsConfig,
                       horizon: int = INTERCEPT_HORIZON) -> np.ndarray:
@@ -326,39 +557,17 @@ def predict_ball_path(state: WorldState, physics: PhysicsConfig,
     ``landing_factor`` and it rolls. An owned ball keeps its velocity (the
     owner's). Lines and players are ignored.
     """
-    return _f(_ball_path(state, physics, horizon))
+    H = _check_horizon(horizon)
+    out = np.empty((state.n_envs, H + 1, 2))
+    _path_kernel(state.ball_pos, state.ball_vel, state.ball_air, state.ball_owner,
+                 _physics_params(physics), out)
+    return out
 
 
-def _intercept_c(state: WorldState, geo: Geometry, players: np.ndarray,
-                 horizon: int = INTERCEPT_HORIZON):
-    ph = geo.physics
-    path = _ball_path(state, ph, horizon)                               # (B, H+1)
-    R, G = _reach_tables(ph, int(horizon))
-    pos = _c(state.pos)[:, players]
-    me = pos[:, :, None] + _c(state.vel)[:, players][:, :, None] * G    # (B, N, H+1)
-    ok = np.abs(path[:, None, :] - me) <= R + ph.control_radius
-    ok[..., -1] = True
-    steps = ok.argmax(axis=2)
-    point = path[np.arange(path.shape[0])[:, None], steps]
-    need = np.minimum(np.abs(point - pos) / (np.maximum(steps, 1) * ph.dt), ph.sprint_top_speed)
-    return point, steps, need
-
-
-def _intercept_pairs(state: WorldState, geo: Geometry, rows: np.ndarray, who: np.ndarray,
-                     horizon: int = INTERCEPT_HORIZON):
-    """Like ``_intercept_c`` for K (env, player) pairs only: point, steps, need of shape (K,)."""
-    ph = geo.physics
-    path = _path(ph, horizon, _c(state.ball_pos)[rows], _c(state.ball_vel)[rows],
-                 state.ball_air[rows], state.ball_owner[rows] >= 0)     # (K, H+1)
-    R, G = _reach_tables(ph, int(horizon))
-    pos = _c(state.pos)[rows, who]
-    me = pos[:, None] + _c(state.vel)[rows, who][:, None] * G
-    ok = np.abs(path - me) <= R + ph.control_radius
-    ok[:, -1] = True
-    steps = ok.argmax(axis=1)
-    point = path[np.arange(path.shape[0]), steps]
-    need = np.minimum(np.abs(point - pos) / (np.maximum(steps, 1) * ph.dt), ph.sprint_top_speed)
-    return point, steps, need
+def _check_horizon(horizon) -> int:
+    if not isinstance(horizon, (int, np.integer)) or isinstance(horizon, bool) or horizon < 0:
+        raise ValueError(f"horizon must be an integer >= 0 (steps), got {horizon!r}")
+    return int(horizon)
 
 
 def intercept_point(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -374,38 +583,13 @@ def intercept_point(state: WorldState, geo: Geometry, players: np.ndarray,
         That step ``n`` (``horizon`` if unreachable).
     """
     p = _check_players(players, state.n_players)
-    point, steps, _ = _intercept_c(state, geo, p, horizon)
-    return _f(point), steps
-
-
-def _pass_c(state: WorldState, geo: Geometry, src: np.ndarray, receivers: np.ndarray,
-            lofted=False, arrive_speed: float = PASS_ARRIVE_SPEED) -> np.ndarray:
-    """Complex kick velocity from ``src`` (complex, broadcastable) to ``receivers``."""
-    ph = geo.physics
-    rows = np.arange(state.n_envs).reshape((-1,) + (1,) * (receivers.ndim - 1))
-    rp = _c(state.pos)[rows, receivers]
-    rv = _c(state.vel)[rows, receivers]
-    d, dt, k = ph.ball_decay, ph.dt, max(ph.loft_steps_per_mps, 1e-9)
-    c1 = (1.0 - d) / dt
-    aim = rp
-    for _ in range(2):
-        D = np.abs(aim - src)
-        if np.any(lofted):
-            v_l = np.minimum(np.sqrt(D / (k * dt)), ph.max_kick_speed)
-        if np.all(lofted):
-            T = k * dt * v_l
-        else:
-            v_g = np.minimum(D * c1 + arrive_speed, ph.max_kick_speed)
-            ratio = np.maximum(1.0 - D * c1 / v_g, d ** INTERCEPT_HORIZON)
-            T = np.log(ratio) * (dt / np.log(d))
-            if np.any(lofted):
-                T = np.where(lofted, k * dt * v_l, T)
-        aim = rp + rv * T
-    u, D = _cunit(aim - src)
-    v_g = np.minimum(D * c1 + arrive_speed, ph.max_kick_speed)
-    if np.any(lofted):
-        v_g = np.where(lofted, np.minimum(np.sqrt(D / (k * dt)), ph.max_kick_speed), v_g)
-    return u * v_g
+    H = _check_horizon(horizon)
+    R, G = _reach_tables(geo.physics, H)
+    B, N = state.n_envs, p.shape[0]
+    point, steps = np.empty((B, N, 2)), np.empty((B, N), dtype=np.int64)
+    _intercept_kernel(p, state.pos, state.vel, state.ball_pos, state.ball_vel, state.ball_air,
+                      state.ball_owner, _arrays(geo).prm, R, G, point, steps)
+    return point, steps
 
 
 def pass_velocity(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -418,14 +602,26 @@ def pass_velocity(state: WorldState, geo: Geometry, players: np.ndarray,
     refined by two fixed-point iterations. Speeds are capped at
     ``max_kick_speed``; an out-of-range ground pass falls short.
     """
-    r = np.asarray(receivers, dtype=np.int64)
-    src = _c(state.ball_pos)[:, None]
-    return _f(_pass_c(state, geo, src, r, lofted, arrive_speed))
+    p = _check_players(players, state.n_players)
+    B, N = state.n_envs, p.shape[0]
+    r = _check_receivers(receivers, (B, N), state.n_players)
+    lofted = _param(lofted, (B, N), "lofted", bool)
+    if not (np.isfinite(arrive_speed) and arrive_speed > 0):
+        raise ValueError(f"arrive_speed must be a finite speed > 0 (m/s), got {arrive_speed!r}")
+    out = np.empty((B, N, 2))
+    _pass_kernel(r, lofted, float(arrive_speed), state.pos, state.vel, state.ball_pos,
+                 _arrays(geo).prm, out)
+    return out
 
 
-def _shot_c(state, ph, target, power):
-    u, _ = _cunit(target - _c(state.ball_pos)[:, None])
-    return u * (power * ph.max_kick_speed)
+def _check_receivers(receivers, shape, n_players: int) -> np.ndarray:
+    r = np.asarray(receivers)
+    if not np.issubdtype(r.dtype, np.integer):
+        raise TypeError(f"receivers must be integer player indices, got dtype {r.dtype}")
+    r = _param(r, shape, "receivers", np.int64)
+    if r.size and (r.min() < 0 or r.max() >= n_players):
+        raise ValueError(f"receivers must be in [0, {n_players})")
+    return r
 
 
 # ----------------------------------------------------------------------------- skills
@@ -453,9 +649,8 @@ def go_to(state: WorldState, geo: Geometry, players: np.ndarray, target: np.ndar
     p, B, N = _setup(state, players)
     target = _param(target, (B, N, 2), "target")
     _check_finite(target, "target")
-    sprint = np.array(_param(sprint, (B, N), "sprint", bool))
-    kind = np.full((B, N), KIND_SEEK)
-    return _assemble(state, geo, p, kind, _c(target), np.zeros((B, N), complex), sprint)
+    sprint = _param(sprint, (B, N), "sprint", bool)
+    return _run_ops(state, geo, p, OP_SEEK, xy=target, flag=sprint)
 
 
 def go_home(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -468,9 +663,7 @@ def go_home(state: WorldState, geo: Geometry, players: np.ndarray,
 def hold(state: WorldState, geo: Geometry, players: np.ndarray) -> Controls:
     """Stand still: brake to a standstill (no kick, no dribble). Returns Controls (B, N)."""
     p, B, N = _setup(state, players)
-    kind = np.full((B, N), KIND_SEEK)
-    return _assemble(state, geo, p, kind, _c(state.pos)[:, p], np.zeros((B, N), complex),
-                     np.zeros((B, N), dtype=bool))
+    return _run_ops(state, geo, p, OP_HOLD)
 
 
 def dribble(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -483,9 +676,7 @@ def dribble(state: WorldState, geo: Geometry, players: np.ndarray,
     p, B, N = _setup(state, players)
     direction = _param(direction, (B, N, 2), "direction")
     _check_finite(direction, "direction")
-    kind = np.full((B, N), KIND_DRIBBLE)
-    return _assemble(state, geo, p, kind, _c(state.pos)[:, p], _c(direction),
-                     np.zeros((B, N), dtype=bool))
+    return _run_ops(state, geo, p, OP_DRIBBLE, xy=direction)
 
 
 def pass_to(state: WorldState, geo: Geometry, players: np.ndarray, receivers: np.ndarray,
@@ -501,19 +692,11 @@ def pass_to(state: WorldState, geo: Geometry, players: np.ndarray, receivers: np
         If a receiver is out of range or is the passer himself.
     """
     p, B, N = _setup(state, players)
-    r = np.asarray(receivers)
-    if not np.issubdtype(r.dtype, np.integer):
-        raise TypeError(f"receivers must be integer player indices, got dtype {r.dtype}")
-    r = _param(r, (B, N), "receivers", np.int64)
-    if r.size and (r.min() < 0 or r.max() >= state.n_players):
-        raise ValueError(f"receivers must be in [0, {state.n_players})")
+    r = _check_receivers(receivers, (B, N), state.n_players)
     if (r == p[None, :]).any():
         raise ValueError("a player cannot pass to himself (receiver == passer)")
-    lofted = np.array(_param(lofted, (B, N), "lofted", bool))
-    vel = _pass_c(state, geo, _c(state.ball_pos)[:, None], r, lofted)
-    kind = np.full((B, N), KIND_KICK)
-    return _assemble(state, geo, p, kind, _c(state.pos)[:, p], vel,
-                     np.zeros((B, N), dtype=bool), loft=lofted)
+    lofted = _param(lofted, (B, N), "lofted", bool)
+    return _run_ops(state, geo, p, OP_PASS, recv=r, flag=lofted)
 
 
 def shoot_at(state: WorldState, geo: Geometry, players: np.ndarray, target: np.ndarray,
@@ -529,10 +712,7 @@ def shoot_at(state: WorldState, geo: Geometry, players: np.ndarray, target: np.n
     power = _param(power, (B, N), "power")
     if not ((power >= 0.0) & (power <= 1.0)).all():
         raise ValueError("power must be in [0, 1]")
-    vel = _shot_c(state, geo.physics, _c(target), power)
-    kind = np.full((B, N), KIND_KICK)
-    return _assemble(state, geo, p, kind, _c(state.pos)[:, p], vel,
-                     np.zeros((B, N), dtype=bool))
+    return _run_ops(state, geo, p, OP_SHOOT, xy=target, power=power)
 
 
 def intercept(state: WorldState, geo: Geometry, players: np.ndarray) -> Controls:
@@ -542,12 +722,7 @@ def intercept(state: WorldState, geo: Geometry, players: np.ndarray) -> Controls
     Returns Controls (B, N).
     """
     p, B, N = _setup(state, players)
-    point, _, need = _intercept_c(state, geo, p)
-    owner = state.ball_owner[:, None] == p[None, :]
-    point = np.where(owner, _c(state.pos)[:, p], point)
-    kind = np.full((B, N), KIND_SEEK)
-    return _assemble(state, geo, p, kind, point, np.zeros((B, N), complex),
-                     np.ones((B, N), dtype=bool), min_speed=np.where(owner, 0.0, need))
+    return _run_ops(state, geo, p, OP_INTERCEPT, flag=np.ones((B, N), dtype=bool))
 
 
 # ----------------------------------------------------------------------------- discrete skills
@@ -568,14 +743,6 @@ def skill_action_names(roster: Roster, player: int) -> tuple[str, ...]:
     return SKILL_NAMES + tuple(f"pass_{k}_{roster.names[q]}" for k, q in enumerate(mates))
 
 
-def _goal_points_c(state: WorldState, geo: Geometry, sign: np.ndarray,
-                   inset: float = POST_INSET) -> np.ndarray:
-    """Complex (B, N, 3): centre, near post, far post of the goal attacked along ``sign`` (N,)."""
-    py = geo.pitch.goal_width / 2.0 - inset
-    side = np.where(state.ball_pos[:, 1] >= 0.0, py, -py)[:, None, None]   # (B, 1, 1)
-    return (sign * geo.pitch.half_length)[None, :, None] + 1j * side * np.array([0.0, 1.0, -1.0])
-
-
 def goal_targets(state: WorldState, geo: Geometry, players: np.ndarray,
                  inset: float = POST_INSET) -> np.ndarray:
     """Centre, near-post and far-post points of each player's target goal, (B, N, 3, 2).
@@ -584,11 +751,10 @@ def goal_targets(state: WorldState, geo: Geometry, players: np.ndarray,
     +y side); the post points lie ``inset`` inside the posts.
     """
     p = _check_players(players, state.n_players)
-    z = _goal_points_c(state, geo, geo.sign[p], inset)
-    return _f(np.broadcast_to(z, (state.n_envs, p.shape[0], 3)))
-
-
-_DRIBBLE_C = _DRIBBLE_DIRS[:, 0] + 1j * _DRIBBLE_DIRS[:, 1]
+    A = _arrays(geo)
+    out = np.empty((state.n_envs, p.shape[0], 3, 2))
+    _goal_targets_kernel(p, A.sign, state.ball_pos, float(inset), A.prm, out)
+    return out
 
 
 def skill_controls(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -600,7 +766,21 @@ def skill_controls(state: WorldState, geo: Geometry, players: np.ndarray,
     ValueError
         If an action is outside ``[0, n_skill_actions(roster, player))``.
     """
-    p, B, N = _setup(state, players)
+    p = _check_players(players, state.n_players)
+    c = Controls.idle(state.n_envs, p.shape[0])
+    skill_controls_into(state, geo, p, actions, c, np.arange(p.shape[0], dtype=np.int64))
+    return c
+
+
+def skill_controls_into(state: WorldState, geo: Geometry, players: np.ndarray,
+                        actions: np.ndarray, out: Controls, cols: np.ndarray) -> None:
+    """:func:`skill_controls` written into columns ``cols`` (N,) of ``out`` (B, P) in place.
+
+    Every field of those columns is written; the other columns are untouched.
+    """
+    A = _arrays(geo)
+    p, _ = _players_cols(A, players, state.n_players)
+    B, N = state.n_envs, p.shape[0]
     a = np.asarray(actions)
     if not np.issubdtype(a.dtype, np.integer):
         raise TypeError(f"actions must be integers, got dtype {a.dtype}")
@@ -611,41 +791,20 @@ def skill_controls(state: WorldState, geo: Geometry, players: np.ndarray,
         raise ValueError(f"skill actions must be in [0, n) with n = {n_act.tolist()} for "
                          f"players {p.tolist()} (names: SKILL_NAMES + pass_k), "
                          f"got {np.unique(a).tolist()}")
-    ph = geo.physics
-    pos = _c(state.pos)[:, p]
-    owner = state.ball_owner[:, None] == p[None, :]
-    kind = np.full((B, N), KIND_SEEK)
-    target = pos                                                # 0 hold
-    vec = np.zeros((B, N), complex)
-    sprint = np.zeros((B, N), dtype=bool)
-    min_speed = 0.0
-    home = a == 1
-    if home.any():
-        target = np.where(home, _c(geo.roster.home[p].astype(float)), target)
-    icp = (a == 2) & ~owner
-    if icp.any():
-        rr, kk = np.nonzero(icp)
-        point, _, need = _intercept_pairs(state, geo, rr, p[kk])
-        target = np.array(target)
-        target[rr, kk] = point
-        sprint = icp
-        min_speed = np.zeros((B, N))
-        min_speed[rr, kk] = need
-    drib = (a >= 3) & (a <= 10)
-    if drib.any():
-        vec = np.where(drib, _DRIBBLE_C[np.clip(a - 3, 0, 7)] * geo.sign[p], vec)
-        kind = np.where(drib, KIND_DRIBBLE, kind)
-    shoot = (a >= 11) & (a <= 13)
-    if shoot.any():
-        goals = _goal_points_c(state, geo, geo.sign[p])                # (B|1, N, 3)
-        goals = np.broadcast_to(goals, (B, N, 3))
-        tgt = np.take_along_axis(goals, np.clip(a - 11, 0, 2)[..., None], axis=2)[..., 0]
-        vec = np.where(shoot, _shot_c(state, ph, tgt, 1.0), vec)
-        kind = np.where(shoot, KIND_KICK, kind)
-    pas = a >= N_FIXED_SKILLS
-    if pas.any():
-        k = np.clip(a - N_FIXED_SKILLS, 0, max(mates.shape[1] - 1, 0))
-        recv = np.where(pas, mates[p[None, :], k], 0)
-        vec = np.where(pas, _pass_c(state, geo, _c(state.ball_pos)[:, None], recv), vec)
-        kind = np.where(pas, KIND_KICK, kind)
-    return _assemble(state, geo, p, kind, target, vec, sprint, min_speed, owner=owner)
+    cols = _check_cols(cols, N, out)
+    _skill_actions_kernel(a, p, cols, state.pos, state.vel, state.ball_pos, state.ball_vel,
+                          state.ball_air, state.ball_owner, A.sign, A.home, mates, _DRIBBLE_DIRS,
+                          A.prm, A.R, A.G, out.move, out.sprint, out.dribble, out.face, out.kick,
+                          out.kick_vel, out.kick_loft, out.tackle, out.catch)
+
+
+def _check_cols(cols, n: int, out: Controls) -> np.ndarray:
+    """Output columns (N,) int64 inside ``out``'s player axis."""
+    c = np.asarray(cols)
+    if c.shape != (n,) or not np.issubdtype(c.dtype, np.integer):
+        raise TypeError(f"cols must be a 1-D integer array of {n} output columns, got dtype "
+                        f"{c.dtype} and shape {c.shape}")
+    width = out.move.shape[1]
+    if n and (c.min() < 0 or c.max() >= width):
+        raise ValueError(f"cols must be in [0, {width}), got {c.tolist()}")
+    return np.ascontiguousarray(c, dtype=np.int64)

@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 import soccer2d
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hila.coordination import (
     CentralizedTeam,
@@ -12,6 +14,7 @@ from hila.coordination import (
     central_state,
     central_state_count,
     combine,
+    distinct_rounds,
     evaluate,
     focus_player,
     successor_obs,
@@ -19,6 +22,7 @@ from hila.coordination import (
     train_independent,
 )
 from hila.learners import JointActionQLearner, QLearner, SarsaLearner
+from hila.schedules import linear
 
 S = 3600  # soccer2d tabular states: 5 x-zones * 5 y-zones * 4 possession * 4 pressure * 9 ball dirs
 
@@ -185,6 +189,52 @@ def test_centralized_update_hand_computed():
     assert central_state(np.array([[tab(poss=3), tab(poss=3)]]))[0] == tab(poss=3)
 
 
+def test_duplicate_pairs_in_a_batch_are_learnt_one_after_another():
+    obs, actions = np.array([[5], [5], [6]]), np.array([[2], [2], [2]])  # envs 0 and 1 share (5, 2)
+    rewards, done = np.ones((3, 1)), np.ones(3, dtype=bool)
+    seq = build("concurrent", "academy_1_vs_1", seed=0, alpha=0.5, gamma=0.9, epsilon=0.1)
+    summed = build("concurrent", "academy_1_vs_1", seed=0, alpha=0.5, gamma=0.9, epsilon=0.1,
+                   sequential=False)
+    seq.update(obs, actions, rewards, obs, done)
+    summed.update(obs, actions, rewards, obs, done)
+    # one after another: 0 + 0.5 * (1 - 0) = 0.5, then 0.5 + 0.5 * (1 - 0.5) = 0.75
+    # summed (the rule's batched semantics): 0 + 0.5 * (1 - 0) + 0.5 * (1 - 0) = 1.0
+    assert seq.learners[0].Q[5, 2] == 0.75 and summed.learners[0].Q[5, 2] == 1.0
+    assert seq.learners[0].Q[6, 2] == 0.5 == summed.learners[0].Q[6, 2]
+    assert seq.learners[0].n_updates == 1  # one env step, one tick of the epsilon schedule
+
+
+@given(st.lists(st.integers(0, 6), max_size=40))
+def test_distinct_rounds_partition_rows_without_repeats(keys):
+    keys = np.array(keys, dtype=np.int64)
+    rounds = distinct_rounds(keys)
+    rows = np.concatenate(rounds) if rounds else np.zeros(0, dtype=np.int64)
+    assert sorted(rows.tolist()) == list(range(keys.size))  # every row exactly once
+    for r in rounds:
+        assert np.unique(keys[r]).size == r.size  # no key twice in a round
+    assert len(rounds) == (np.bincount(keys).max() if keys.size else 0)
+
+
+def test_centralized_flat_learner_matches_the_joint_action_learner():
+    def flat_q(n_states, n_actions, *, rng):
+        return QLearner(n_states, n_actions, alpha=0.5, gamma=0.9, epsilon=0.0, rng=rng)
+
+    joint = build("centralized", "academy_2_vs_1", seed=0, alpha=0.5, gamma=0.9, epsilon=0.0)
+    flat = build("centralized", "academy_2_vs_1", seed=0, learner=flat_q)
+    assert isinstance(flat.learners[0], QLearner) and flat.learners[0].Q.shape == (2 * S, 361)
+    obs = np.array([[tab(poss=0, bdir=0), tab(poss=1, bdir=2)], [tab(y=1), tab(y=3)]])
+    actions = np.array([[18, 0], [2, 11]])  # flat joint indices 18 * 19 + 0 = 342 and 2 * 19 + 11 = 49
+    for team in (joint, flat):
+        team.learners[0].Q[obs[0, 0], 342] = 3.0  # a greedy joint action in env 0's central state
+        team.update(obs, actions, np.ones((2, 2)), obs, np.array([False, True]))
+    np.testing.assert_array_equal(joint.learners[0].Q, flat.learners[0].Q)
+    # env 0: Q[s, 342] = 3 + 0.5 * (1 + 0.9 * 3 - 3) = 3.35; env 1 terminal: Q[s', 49] = 0.5 * 1 = 0.5
+    assert flat.learners[0].Q[obs[0, 0], 342] == pytest.approx(3.35)
+    assert flat.learners[0].Q[obs[1, 0], 49] == pytest.approx(0.5)
+    np.testing.assert_array_equal(flat.act(obs[:1], explore=False), [[18, 0]])
+    np.testing.assert_array_equal(joint.act(obs[:1], explore=False), [[18, 0]])
+
+
 class _ScriptedEnv:
     """One env whose first step ends the episode: obs 10 -> final obs 20, auto-reset obs 30."""
 
@@ -237,6 +287,10 @@ def test_sarsa_teams_need_next_actions_and_train():
         team.update(obs, np.zeros((1, 2), dtype=np.int64), np.zeros((1, 2)), obs, np.array([False]))
     history = train(team, team.make_env(4, seed=0), 5)
     assert team.learners[0].n_updates == 5 and history["returns"].ndim == 1
+    central = build("centralized", "academy_2_vs_1", seed=0, learner="sarsa")
+    assert central.on_policy and central.learners[0].Q.shape == (2 * S, 361)
+    train(central, central.make_env(4, seed=0), 5)
+    assert central.learners[0].n_updates == 5
 
 
 @pytest.mark.parametrize("mode", ["centralized", "concurrent", "parameter_sharing"])
@@ -277,3 +331,23 @@ def test_bad_input_raises():
 
 
 # --- behaviour ---------------------------------------------------------------------
+
+
+def test_q_learner_beats_a_uniformly_random_policy_on_1_vs_1():
+    # Scoring reward only; returns in {-1, 0, 1}. The bots win the ball from a random player and
+    # score on the empty goal, so a random policy loses almost every episode; a Q-learner
+    # trained for 2000 batched steps of 256 envs (512k timesteps) learns to lose less often.
+    # gamma = 0.9: with 0.1 s steps and coarse tabular states most actions loop in the same
+    # state, and a smaller discount widens the action gap.
+    random_team = build("concurrent", "academy_1_vs_1", seed=99, epsilon=1.0)  # uniform over 19
+    baseline = evaluate(random_team, episodes=200, seed=1000, explore=True)
+    means = []
+    for seed in (0, 1, 2):
+        team = build("concurrent", "academy_1_vs_1", seed=seed, alpha=0.1, gamma=0.9,
+                     epsilon=linear(1.0, 0.05, 1000))
+        history = train(team, team.make_env(256, seed=seed), 2000)
+        assert history["timestep"][-1] <= 2000 * 256 and set(history["scoring"]) <= {-1.0, 0.0, 1.0}
+        result = evaluate(team, episodes=200, seed=1000)  # greedy, the same 200 episode seeds
+        means.append(result["mean"])
+        assert result["mean"] > baseline["mean"], (seed, result["mean"], baseline["mean"])
+    assert np.mean(means) >= baseline["mean"] + 0.05, (means, baseline["mean"])

@@ -15,7 +15,7 @@ from hypothesis.extra.numpy import arrays
 from gymnasium.utils.env_checker import check_env
 
 import soccer2d
-from soccer2d.actions import commands, grf
+from soccer2d.actions import commands
 from soccer2d.gym_env import Soccer2DEnv, decode_commands, raw_bounds, simple_bounds
 from soccer2d.observations import TABULAR_SIZE
 from soccer2d.registration import ENV_IDS, register_envs

@@ -5,7 +5,7 @@ import pytest
 
 import soccer2d
 from soccer2d import restarts
-from soccer2d.physics import NO_OUT, OUT_GOAL_LINE, OUT_TOUCHLINE, Events
+from soccer2d.physics import OUT_GOAL_LINE, OUT_TOUCHLINE, Events
 from soccer2d.scenarios import SCENARIOS, get_scenario
 from soccer2d.state import GOALKEEPER
 

@@ -23,7 +23,15 @@ from hila.coordination.build import (
 )
 from hila.coordination.loop import EVAL_EPISODES, evaluate, successor_obs, train
 from hila.coordination.states import central_state, central_state_count, focus_player, shared_state
-from hila.coordination.team import MODES, CentralizedTeam, ConcurrentTeam, SharedTeam, Team, team_reward
+from hila.coordination.team import (
+    MODES,
+    CentralizedTeam,
+    ConcurrentTeam,
+    SharedTeam,
+    Team,
+    distinct_rounds,
+    team_reward,
+)
 
 __all__ = [
     "MODES",
@@ -39,6 +47,7 @@ __all__ = [
     "evaluate",
     "successor_obs",
     "team_reward",
+    "distinct_rounds",
     "Team",
     "CentralizedTeam",
     "ConcurrentTeam",

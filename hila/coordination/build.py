@@ -85,7 +85,7 @@ def scenario_players(scenario: str) -> tuple[int, ...]:
 
 def build(mode: str, scenario: str, *, seed: SeedLike, learner: LearnerSpec = "q",
           players: Optional[Sequence[int]] = None, central: str = "focus",
-          append_agent_index: bool = False, **learner_kwargs: Any) -> Team:
+          append_agent_index: bool = False, sequential: bool = True, **learner_kwargs: Any) -> Team:
     """A team of fresh learners in coordination ``mode`` over ``scenario``.
 
     Parameters
@@ -108,6 +108,10 @@ def build(mode: str, scenario: str, *, seed: SeedLike, learner: LearnerSpec = "q
         Centralized state (see :mod:`hila.coordination.states`).
     append_agent_index : bool
         Parameter sharing only: append the player's column to its state.
+    sequential : bool
+        Learn a batch's transitions one after another (rounds of distinct
+        (state, action) pairs) rather than summing duplicates' increments; see
+        :mod:`hila.coordination.team`.
     **learner_kwargs
         Passed to the learner (``alpha``, ``gamma``, ``epsilon``, ``initial_value``).
 
@@ -144,13 +148,13 @@ def build(mode: str, scenario: str, *, seed: SeedLike, learner: LearnerSpec = "q
             central_learner = JointActionQLearner(n_states, (n_actions,) * N, rng=rngs[0], **kwargs)
         else:
             central_learner = make_learner(learner, n_states, n_actions ** N, rngs[0], **learner_kwargs)
-        return CentralizedTeam(scenario, controlled, central_learner, n_actions, central)
+        return CentralizedTeam(scenario, controlled, central_learner, n_actions, central, sequential)
     if mode == "parameter_sharing":
         n_states = TABULAR_SIZE * (N if append_agent_index else 1)
         shared = make_learner(learner, n_states, n_actions, rngs[0], **learner_kwargs)
-        return SharedTeam(scenario, controlled, shared, n_actions, append_agent_index)
+        return SharedTeam(scenario, controlled, shared, n_actions, append_agent_index, sequential)
     learners = [make_learner(learner, TABULAR_SIZE, n_actions, rng, **learner_kwargs) for rng in rngs]
-    return ConcurrentTeam(scenario, controlled, learners, n_actions, mode=mode)
+    return ConcurrentTeam(scenario, controlled, learners, n_actions, mode=mode, sequential=sequential)
 
 
 def combine(teams: Sequence[Team]) -> Team:
@@ -187,7 +191,7 @@ def combine(teams: Sequence[Team]) -> Team:
     if len(n_actions) != 1:
         raise ValueError(f"teams must have the same action count, got {sorted(n_actions)}")
     return ConcurrentTeam(teams[0].scenario, players, [t.learners[0] for t in teams], n_actions.pop(),
-                          mode="independent_with_bots")
+                          mode="independent_with_bots", sequential=teams[0].sequential)
 
 
 def train_independent(scenario: str, players: Optional[Sequence[int]] = None, steps: int = 1000, *,

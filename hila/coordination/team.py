@@ -15,6 +15,16 @@ The reward every learner sees is the team reward, the mean of the controlled
 players' rewards (soccer2d pays every player of a team the same reward, so this
 is that reward): "Since the agents are collaborating with each other, the reward
 is shared amongst all agents" (coordination paper, "Coordination for RL agents").
+
+Duplicates in a batch. The tabular rules' batched update adds the increments
+of samples that share a ``(state, action)`` pair, so ``k`` envs in the same
+state taking the same action move ``Q[s, a]`` by ``k * alpha`` times the mean TD
+error: with a batch of envs ``k`` is often 20 or more, and ``k * alpha > 2``
+diverges. By default (``sequential=True``) a team therefore feeds the batch to
+the learner in rounds in which every pair occurs at most once (rows in env
+order), which is the same as learning the transitions one after another, each
+with step ``alpha``; the learner's ``n_updates`` (its schedules' clock) still
+advances by one per env step. ``sequential=False`` makes one batched call.
 """
 
 from __future__ import annotations
@@ -33,7 +43,7 @@ from hila.coordination.states import (
 )
 from hila.learners import JointActionQLearner, SarsaLearner, joint_action_index, joint_action_tuple
 
-__all__ = ["MODES", "Team", "CentralizedTeam", "ConcurrentTeam", "SharedTeam", "team_reward"]
+__all__ = ["MODES", "Team", "CentralizedTeam", "ConcurrentTeam", "SharedTeam", "team_reward", "distinct_rounds"]
 
 MODES = ("centralized", "concurrent", "parameter_sharing", "independent_with_bots")
 
@@ -46,6 +56,35 @@ def team_reward(rewards: object, n_players: int) -> np.ndarray:
     if not np.isfinite(r).all():
         raise ValueError("rewards must be finite (no NaN or inf)")
     return r.mean(axis=1)
+
+
+def distinct_rounds(keys: np.ndarray) -> list[np.ndarray]:
+    """Split rows into rounds in which no key repeats; round ``r`` holds each key's ``r``-th row.
+
+    Parameters
+    ----------
+    keys : int array, shape (M,)
+        E.g. ``state * n_actions + action``.
+
+    Returns
+    -------
+    list of int64 arrays
+        Row indices, increasing within a round; as many rounds as the largest key count.
+    """
+    keys = np.asarray(keys, dtype=np.int64)
+    M = keys.shape[0]
+    if M == 0:
+        return []
+    order = np.argsort(keys, kind="stable")
+    sorted_keys = keys[order]
+    first = np.ones(M, dtype=bool)
+    first[1:] = sorted_keys[1:] != sorted_keys[:-1]
+    start = np.maximum.accumulate(np.where(first, np.arange(M), 0))
+    rank = np.empty(M, dtype=np.int64)
+    rank[order] = np.arange(M) - start
+    if rank.max() == 0:
+        return [np.arange(M)]
+    return [np.flatnonzero(rank == k) for k in range(int(rank.max()) + 1)]
 
 
 class Team:
@@ -71,7 +110,7 @@ class Team:
     on_policy: bool
 
     def __init__(self, mode: str, scenario: str, controlled: Sequence[int], learners: Sequence[Any],
-                 drives: Sequence[Sequence[int]], n_actions: int) -> None:
+                 drives: Sequence[Sequence[int]], n_actions: int, sequential: bool = True) -> None:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
         self.mode = mode
@@ -81,6 +120,7 @@ class Team:
         self.drives = tuple(tuple(int(p) for p in d) for d in drives)
         self.n_actions = int(n_actions)
         self.on_policy = any(isinstance(l, SarsaLearner) for l in self.learners)
+        self.sequential = bool(sequential)
 
     @property
     def n_players(self) -> int:
@@ -145,6 +185,21 @@ class Team:
             raise ValueError(f"{name} must be in [0, {self.n_actions})")
         return a.astype(np.int64, copy=False)
 
+    def _learn(self, learner: Any, keys, s, a, r, s_next, done, a_next=None) -> None:
+        """Feed M transitions to ``learner``; ``keys`` (M,) name their (state, action) pairs.
+
+        See "Duplicates" in the module docstring.
+        """
+        rounds = distinct_rounds(keys) if self.sequential else [slice(None)]
+        n_updates = getattr(learner, "n_updates", None)
+        for rows in rounds:
+            if a_next is None:
+                learner.update(s[rows], a[rows], r[rows], s_next[rows], done[rows])
+            else:
+                learner.update(s[rows], a[rows], r[rows], s_next[rows], a_next[rows], done[rows])
+        if n_updates is not None and len(rounds) > 1:
+            learner.n_updates = n_updates + 1  # one env step is one update for the schedules
+
     def act(self, obs: np.ndarray, *, explore: bool = True) -> np.ndarray:  # pragma: no cover
         raise NotImplementedError
 
@@ -167,8 +222,8 @@ class CentralizedTeam(Team):
     """
 
     def __init__(self, scenario: str, controlled: Sequence[int], learner: Any, n_actions: int,
-                 central: str = "focus") -> None:
-        super().__init__("centralized", scenario, controlled, [learner], [controlled], n_actions)
+                 central: str = "focus", sequential: bool = True) -> None:
+        super().__init__("centralized", scenario, controlled, [learner], [controlled], n_actions, sequential)
         self.central = central
         self.n_central_states = central_state_count(len(self.controlled), central)
         self._sizes = (self.n_actions,) * len(self.controlled)
@@ -193,11 +248,12 @@ class CentralizedTeam(Team):
         obs, actions, r, next_obs, done, next_actions = self._check_transition(
             obs, actions, rewards, next_obs, terminated, next_actions)
         s, s_next = central_state(obs, self.central), central_state(next_obs, self.central)
-        learner = self.learners[0]
+        j = joint_action_index(actions, self._sizes)
+        keys = s * self.n_actions ** self.n_players + j
+        a, a_next = self._to_learner(actions), None
         if self.on_policy:
-            learner.update(s, self._to_learner(actions), r, s_next, self._to_learner(next_actions), done)
-        else:
-            learner.update(s, self._to_learner(actions), r, s_next, done)
+            a_next = self._to_learner(next_actions)
+        self._learn(self.learners[0], keys, s, a, r, s_next, done, a_next)
 
 
 class ConcurrentTeam(Team):
@@ -209,11 +265,11 @@ class ConcurrentTeam(Team):
     """
 
     def __init__(self, scenario: str, controlled: Sequence[int], learners: Sequence[Any], n_actions: int,
-                 mode: str = "concurrent") -> None:
+                 mode: str = "concurrent", sequential: bool = True) -> None:
         if len(learners) != len(controlled):
             raise ValueError(f"{mode} needs one learner per controlled player: "
                              f"{len(learners)} learners for players {tuple(controlled)}")
-        super().__init__(mode, scenario, controlled, learners, [(p,) for p in controlled], n_actions)
+        super().__init__(mode, scenario, controlled, learners, [(p,) for p in controlled], n_actions, sequential)
 
     def act(self, obs: np.ndarray, *, explore: bool = True) -> np.ndarray:
         """Actions (B, N): column ``i`` from learner ``i`` on ``obs[:, i]``."""
@@ -227,10 +283,9 @@ class ConcurrentTeam(Team):
         obs, actions, r, next_obs, done, next_actions = self._check_transition(
             obs, actions, rewards, next_obs, terminated, next_actions)
         for i, learner in enumerate(self.learners):
-            if self.on_policy:
-                learner.update(obs[:, i], actions[:, i], r, next_obs[:, i], next_actions[:, i], done)
-            else:
-                learner.update(obs[:, i], actions[:, i], r, next_obs[:, i], done)
+            a_next = next_actions[:, i] if self.on_policy else None
+            keys = obs[:, i] * self.n_actions + actions[:, i]
+            self._learn(learner, keys, obs[:, i], actions[:, i], r, next_obs[:, i], done, a_next)
 
 
 class SharedTeam(Team):
@@ -243,8 +298,9 @@ class SharedTeam(Team):
     """
 
     def __init__(self, scenario: str, controlled: Sequence[int], learner: Any, n_actions: int,
-                 append_agent_index: bool = False) -> None:
-        super().__init__("parameter_sharing", scenario, controlled, [learner], [controlled], n_actions)
+                 append_agent_index: bool = False, sequential: bool = True) -> None:
+        super().__init__("parameter_sharing", scenario, controlled, [learner], [controlled], n_actions,
+                         sequential)
         self.append_agent_index = bool(append_agent_index)
         self.n_shared_states = TABULAR_SIZE * (len(self.controlled) if self.append_agent_index else 1)
 
@@ -266,7 +322,6 @@ class SharedTeam(Team):
         s = shared_state(obs, self.append_agent_index).reshape(-1)
         s_next = shared_state(next_obs, self.append_agent_index).reshape(-1)
         r_all, done_all = np.repeat(r, N), np.repeat(done, N)
-        if self.on_policy:
-            self.learners[0].update(s, actions.reshape(-1), r_all, s_next, next_actions.reshape(-1), done_all)
-        else:
-            self.learners[0].update(s, actions.reshape(-1), r_all, s_next, done_all)
+        a_next = next_actions.reshape(-1) if self.on_policy else None
+        a = actions.reshape(-1)
+        self._learn(self.learners[0], s * self.n_actions + a, s, a, r_all, s_next, done_all, a_next)

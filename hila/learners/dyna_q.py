@@ -29,19 +29,17 @@ import numpy as np
 from hila.learners._tabular import (
     add_at_pairs,
     check_count,
-    check_real,
     check_rng,
     check_step_size,
     check_table,
     check_unit,
     common_shape,
     index_batch,
-    state_rows,
 )
 from hila.learners.q_learning import q_learning_update
 from hila.learners.transition_model import TransitionModel
-from hila.schedules import Schedule, as_schedule
-from hila.selection import epsilon_greedy
+from hila.schedules import Schedule
+from hila.learners.value_table import EpsilonGreedyTable
 
 __all__ = ["expected_q_backup", "dyna_q_planning", "DynaQLearner"]
 
@@ -173,7 +171,7 @@ def dyna_q_planning(
     return planning_steps * batch_size
 
 
-class DynaQLearner:
+class DynaQLearner(EpsilonGreedyTable):
     """Dyna-Q learner (Sutton 1990) with an estimated count model.
 
     ``update`` runs direct Q-learning on the real transition(s), counts them in
@@ -215,13 +213,9 @@ class DynaQLearner:
         model: Optional[TransitionModel] = None,
         initial_value: float = 0.0,
     ) -> None:
-        n_states = check_count("n_states", n_states)
-        n_actions = check_count("n_actions", n_actions)
-        self.alpha = check_step_size("alpha", alpha)
-        self.gamma = check_unit("gamma", gamma)
-        self.epsilon = as_schedule(epsilon, "epsilon")
+        super().__init__(n_states, n_actions, alpha=alpha, gamma=gamma, epsilon=epsilon, rng=rng,
+                         initial_value=initial_value)
         self.planning_steps = check_count("planning_steps", planning_steps, minimum=0)
-        self.rng = check_rng(rng)
         if model is None:
             model = TransitionModel(n_states, n_actions)
         elif not isinstance(model, TransitionModel):
@@ -232,14 +226,7 @@ class DynaQLearner:
                 f"expected {(n_states, n_actions)}"
             )
         self.model = model
-        self.Q = np.full((n_states, n_actions), check_real("initial_value", initial_value))
-        self.n_updates = 0
         self.n_planning_backups = 0
-
-    def act(self, state: Union[int, np.ndarray], *, explore: bool = True) -> Union[int, np.ndarray]:
-        """Epsilon-greedy action(s) for ``state`` (int -> int, (B,) -> (B,))."""
-        epsilon = self.epsilon(self.n_updates) if explore else 0.0
-        return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
 
     def update(
         self,

@@ -20,16 +20,11 @@ import numpy as np
 
 from hila.learners._tabular import (
     check_count,
-    check_real,
-    check_rng,
-    check_step_size,
     check_table,
-    check_unit,
-    state_rows,
 )
 from hila.learners.q_learning import q_learning_update
-from hila.schedules import Schedule, as_schedule
-from hila.selection import epsilon_greedy
+from hila.schedules import Schedule
+from hila.learners.value_table import EpsilonGreedyTable
 
 __all__ = [
     "joint_action_index",
@@ -136,7 +131,7 @@ def joint_action_q_update(
     return q_learning_update(Q, s, j, r, s_next, done, alpha, gamma)
 
 
-class JointActionQLearner:
+class JointActionQLearner(EpsilonGreedyTable):
     """Centralised Q-learner choosing the joint action of N players.
 
     Parameters
@@ -172,21 +167,13 @@ class JointActionQLearner:
         rng: np.random.Generator,
         initial_value: float = 0.0,
     ) -> None:
-        n_states = check_count("n_states", n_states)
         self.action_sizes = _check_sizes(action_sizes)
-        self.alpha = check_step_size("alpha", alpha)
-        self.gamma = check_unit("gamma", gamma)
-        self.epsilon = as_schedule(epsilon, "epsilon")
-        self.rng = check_rng(rng)
-        n_joint = int(np.prod(self.action_sizes))
-        self.Q = np.full((n_states, n_joint), check_real("initial_value", initial_value))
-        self.n_updates = 0
+        super().__init__(n_states, int(np.prod(self.action_sizes)), alpha=alpha, gamma=gamma,
+                         epsilon=epsilon, rng=rng, initial_value=initial_value)
 
     def act(self, state: Union[int, np.ndarray], *, explore: bool = True) -> np.ndarray:
         """Epsilon-greedy joint action: int state -> (N,) ints; (B,) states -> (B, N)."""
-        epsilon = self.epsilon(self.n_updates) if explore else 0.0
-        index = epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
-        return joint_action_tuple(index, self.action_sizes)
+        return joint_action_tuple(super().act(state, explore=explore), self.action_sizes)
 
     def update(
         self,

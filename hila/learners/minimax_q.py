@@ -32,7 +32,6 @@ from scipy.optimize import linprog
 from hila.learners._tabular import (
     check_count,
     check_real,
-    check_rng,
     check_step_size,
     check_table,
     check_unit,
@@ -42,7 +41,8 @@ from hila.learners._tabular import (
     is_index,
     reward_batch,
 )
-from hila.schedules import Schedule, as_schedule
+from hila.schedules import Schedule
+from hila.learners.value_table import check_hyperparameters
 from hila.selection import sample_categorical
 
 __all__ = ["solve_matrix_game", "minimax_q_update", "MinimaxQLearner"]
@@ -201,10 +201,7 @@ class MinimaxQLearner:
         n_states = check_count("n_states", n_states)
         n_actions = check_count("n_actions", n_actions)
         n_opponent_actions = check_count("n_opponent_actions", n_opponent_actions)
-        self.alpha = check_step_size("alpha", alpha)
-        self.gamma = check_unit("gamma", gamma)
-        self.epsilon = as_schedule(epsilon, "epsilon")
-        self.rng = check_rng(rng)
+        self.alpha, self.gamma, self.epsilon, self.rng = check_hyperparameters(alpha, gamma, epsilon, rng)
         value = check_real("initial_value", initial_value)
         self.Q = np.full((n_states, n_actions, n_opponent_actions), value)
         self.V = np.full(n_states, value)

@@ -16,10 +16,7 @@ import numpy as np
 
 from hila.learners._tabular import (
     add_at_pairs,
-    check_count,
-    check_real,
     check_reward,
-    check_rng,
     check_step_size,
     check_table,
     check_unit,
@@ -29,10 +26,8 @@ from hila.learners._tabular import (
     is_index,
     is_plain_done,
     reward_batch,
-    state_rows,
 )
-from hila.schedules import Schedule, as_schedule
-from hila.selection import epsilon_greedy
+from hila.learners.value_table import EpsilonGreedyTable
 
 __all__ = ["sarsa_update", "SarsaLearner"]
 
@@ -112,52 +107,14 @@ def sarsa_update(
     return float(td[0]) if not shape else td
 
 
-class SarsaLearner:
+class SarsaLearner(EpsilonGreedyTable):
     """Tabular SARSA learner with epsilon-greedy acting (Rummery & Niranjan 1994).
 
     On-policy: call ``a_next = act(s_next)`` first, then
     ``update(s, a, r, s_next, a_next, done)``, then take ``a_next``.
 
-    Parameters
-    ----------
-    n_states, n_actions : int
-        Table size (>= 1).
-    alpha : float
-        Step size in (0, 1].
-    gamma : float
-        Discount in [0, 1].
-    epsilon : float or callable
-        Exploration probability, or a schedule evaluated at ``n_updates``.
-    rng : numpy.random.Generator
-        Source of randomness.
-    initial_value : float
-        Initial ``Q[s, a]`` (default 0).
+    Parameters: those of :class:`~hila.learners.value_table.EpsilonGreedyTable`.
     """
-
-    def __init__(
-        self,
-        n_states: int,
-        n_actions: int,
-        *,
-        alpha: float,
-        gamma: float,
-        epsilon: Union[float, Schedule],
-        rng: np.random.Generator,
-        initial_value: float = 0.0,
-    ) -> None:
-        n_states = check_count("n_states", n_states)
-        n_actions = check_count("n_actions", n_actions)
-        self.alpha = check_step_size("alpha", alpha)
-        self.gamma = check_unit("gamma", gamma)
-        self.epsilon = as_schedule(epsilon, "epsilon")
-        self.rng = check_rng(rng)
-        self.Q = np.full((n_states, n_actions), check_real("initial_value", initial_value))
-        self.n_updates = 0
-
-    def act(self, state: Union[int, np.ndarray], *, explore: bool = True) -> Union[int, np.ndarray]:
-        """Epsilon-greedy action(s) for ``state`` (int -> int, (B,) -> (B,))."""
-        epsilon = self.epsilon(self.n_updates) if explore else 0.0
-        return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
 
     def update(
         self,

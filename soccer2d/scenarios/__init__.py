@@ -9,6 +9,7 @@ from .base import PlayerSpec, Scenario, place
 from .full_match import full_match
 from .goalie_drill import goalie_drill
 from .passing_drill import passing_drill
+from .skill_drills import kicking_drill
 
 SCENARIOS: dict[str, Callable[..., Scenario]] = {
     "academy_1_vs_1": academy_1_vs_1,
@@ -16,6 +17,7 @@ SCENARIOS: dict[str, Callable[..., Scenario]] = {
     "academy_3_vs_1": academy_3_vs_1,
     "goalie_drill": goalie_drill,
     "passing_drill": passing_drill,
+    "kicking_drill": kicking_drill,
     "full_match": full_match,
 }
 

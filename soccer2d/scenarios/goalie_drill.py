@@ -38,6 +38,6 @@ def goalie_drill(n_forwards: int = 1) -> Scenario:
         state.last_touch[b] = holder[b]
         state.ball_pos[b] = state.pos[b, holder[b]] + state.facing[b, holder[b]] * 0.5
 
-    return Scenario(f"goalie_drill", forwards + (keeper,), controlled=(k,), ball_owner=0,
+    return Scenario("goalie_drill", forwards + (keeper,), controlled=(k,), ball_owner=0,
                     time_limit=200, end_on_catch=True, reward="goalie",
                     randomize=randomize, n_random=2 * k + 1)

@@ -1,0 +1,62 @@
+"""What every value-based tabular learner holds: the table, its hyper-parameters, the counter, the rng.
+
+:class:`EpsilonGreedyTable` is the one shared piece of Q-learning, SARSA,
+Dyna-Q and the joint-action learner: it validates the hyper-parameters, owns
+``Q`` (S, A), ``n_updates`` and the Generator, and acts epsilon-greedily.
+Each learner adds only its own ``update`` rule.
+"""
+
+from __future__ import annotations
+
+from typing import Union
+
+import numpy as np
+
+from hila.learners._tabular import check_count, check_real, check_rng, check_step_size, check_unit, state_rows
+from hila.schedules import Schedule, as_schedule
+from hila.selection import epsilon_greedy
+
+
+def check_hyperparameters(alpha: float, gamma: float, epsilon: Union[float, Schedule],
+                          rng: np.random.Generator):
+    """Validate (alpha in (0, 1], gamma in [0, 1], epsilon or a schedule, a Generator)."""
+    return (check_step_size("alpha", alpha), check_unit("gamma", gamma),
+            as_schedule(epsilon, "epsilon"), check_rng(rng))
+
+
+class EpsilonGreedyTable:
+    """A table ``Q`` (S, A) with epsilon-greedy acting.
+
+    Parameters
+    ----------
+    n_states, n_actions : int
+        Table size ``S`` and ``A`` (>= 1).
+    alpha : float
+        Step size in (0, 1].
+    gamma : float
+        Discount in [0, 1].
+    epsilon : float or callable
+        Exploration probability in [0, 1], or a schedule ``f(step) -> float``
+        evaluated at ``step = n_updates`` (the number of ``update`` calls so far).
+    rng : numpy.random.Generator
+        Source of all randomness of this learner.
+    initial_value : float
+        Initial value of every ``Q[s, a]`` (default 0).
+    """
+
+    def __init__(self, n_states: int, n_actions: int, *, alpha: float, gamma: float,
+                 epsilon: Union[float, Schedule], rng: np.random.Generator,
+                 initial_value: float = 0.0) -> None:
+        n_states = check_count("n_states", n_states)
+        n_actions = check_count("n_actions", n_actions)
+        self.alpha, self.gamma, self.epsilon, self.rng = check_hyperparameters(alpha, gamma, epsilon, rng)
+        self.Q = np.full((n_states, n_actions), check_real("initial_value", initial_value))
+        self.n_updates = 0
+
+    def act(self, state: Union[int, np.ndarray], *, explore: bool = True) -> Union[int, np.ndarray]:
+        """Epsilon-greedy action(s) for ``state`` (int -> int, (B,) -> (B,)).
+
+        ``explore=False`` acts greedily (ties still broken at random).
+        """
+        epsilon = self.epsilon(self.n_updates) if explore else 0.0
+        return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
