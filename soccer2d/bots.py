@@ -69,9 +69,9 @@ from ._jit import jit
 from .controls import Controls
 from .physics import Geometry
 from .skills import (_BOXW, _DT, _HL, _HW, _LOFTK, _MAXKICK, _PDEPTH, _STOP, KIND_DRIBBLE,
-                     KIND_KICK, KIND_SEEK, PASS_ARRIVE_SPEED, POST_INSET, _arrays,
-                     _ball_path_point, _check_cols, _goal_point, _intent, _intercept,
-                     _pass_velocity, _players_cols, _store, _unit)
+                     KIND_KICK, KIND_SEEK, PASS_ARRIVE_SPEED, POST_INSET, _arrays, _check_cols,
+                     _goal_point, _intent, _intercept, _pass_velocity, _players_cols, _store,
+                     _unit)
 from .state import DEFENDER, FORWARD, GOALKEEPER, WorldState
 
 PASS_MIN, PASS_MAX = 4.0, 35.0
@@ -91,6 +91,12 @@ KEEPER_STRATEGIES = (gk.LINE, gk.BISECTOR, gk.NARROW)
 
 
 # ----------------------------------------------------------------------------- scalar rules
+
+@jit
+def _dist(pos, b, q, x, y):
+    """Distance of env ``b``'s player ``q`` to the point (x, y)."""
+    return np.sqrt((pos[b, q, 0] - x) ** 2 + (pos[b, q, 1] - y) ** 2)
+
 
 @jit
 def _clearance(ax, ay, ex, ey, pos, b, team, t):
@@ -189,10 +195,6 @@ def _bot_kernel(players, cols, keeper_strategy, pos, vel, ball_pos, ball_vel, ba
                 team, role, sign, home, prm, R, G, move, c_sprint, c_dribble, face, kick, kick_vel,
                 kick_loft, c_tackle, c_catch):
     B, P, N = pos.shape[0], pos.shape[1], players.shape[0]
-    d_ball = np.empty(P)
-    near_out = np.empty(2)    # per team: the nearest outfield player's distance to the ball
-    near_def = np.empty(2)    # per team: the nearest defender's
-    path = np.empty((R.shape[0], 2))
     L = prm[_HL]
     lim_x, lim_y = L - 2.0, prm[_HW] - 2.0
     for b in range(B):
@@ -201,23 +203,28 @@ def _bot_kernel(players, cols, keeper_strategy, pos, vel, ball_pos, ball_vel, ba
         o = ball_owner[b]
         owned = o >= 0
         owner_team = team[o] if owned else -1
-        near_out[:] = np.inf
-        near_def[:] = np.inf
+        # Per team: the nearest outfield player's and the nearest defender's distance to the ball.
+        out0, out1, def0, def1 = np.inf, np.inf, np.inf, np.inf
         for q in range(P):
-            d = np.sqrt((pos[b, q, 0] - bx) ** 2 + (pos[b, q, 1] - by) ** 2)
-            d_ball[q] = d
+            d = _dist(pos, b, q, bx, by)
             if role[q] != GOALKEEPER:
-                near_out[team[q]] = min(near_out[team[q]], d)
+                if team[q] == 0:
+                    out0 = min(out0, d)
+                else:
+                    out1 = min(out1, d)
             if role[q] == DEFENDER:
-                near_def[team[q]] = min(near_def[team[q]], d)
-        path_ready = False
+                if team[q] == 0:
+                    def0 = min(def0, d)
+                else:
+                    def1 = min(def1, d)
         for m in range(N):
             p = players[m]
             t, r, sgn = team[p], role[p], sign[p]
             px, py, vx, vy = pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1]
             gx = -sgn * L                                          # own goal (gx, 0)
-            active = r != GOALKEEPER and d_ball[p] <= near_out[t] + 1e-9
-            if r == DEFENDER and d_ball[p] <= near_def[t] + 1e-9 and bx * sgn < 0.0:
+            d_ball = _dist(pos, b, p, bx, by)
+            active = r != GOALKEEPER and d_ball <= (out0 if t == 0 else out1) + 1e-9
+            if r == DEFENDER and d_ball <= (def0 if t == 0 else def1) + 1e-9 and bx * sgn < 0.0:
                 active = True
             # Default positions.
             if r == GOALKEEPER:
@@ -240,23 +247,21 @@ def _bot_kernel(players, cols, keeper_strategy, pos, vel, ball_pos, ball_vel, ba
                 opp_near = np.inf
                 for q in range(P):
                     if team[q] != t:
-                        opp_near = min(opp_near, d_ball[q])
+                        opp_near = min(opp_near, _dist(pos, b, q, bx, by))
                 depth_b = (bx + sgn * L) * sgn                     # the ball's depth from his line
                 in_box = 0.0 <= depth_b <= prm[_PDEPTH] and abs(by) <= prm[_BOXW]
                 chase = (np.sqrt(bvx * bvx + bvy * bvy) < KEEPER_COLLECT_SPEED
-                         and d_ball[p] < opp_near and in_box)
+                         and d_ball < opp_near and in_box)
             if chase:
-                if not path_ready:
-                    _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
-                    path_ready = True
-                tx, ty, _, min_speed = _intercept(px, py, vx, vy, path, R, G, prm)
+                tx, ty, _, min_speed = _intercept(px, py, vx, vy, bx, by, bvx, bvy, ball_air[b],
+                                                  owned, R, G, prm)
                 sprint = True
             if active and owned and owner_team != t:
                 tx, ty, sprint, min_speed = bx, by, True, prm[_STOP]
                 if r == DEFENDER:
                     cg = np.sqrt((pos[b, o, 0] - gx) ** 2 + pos[b, o, 1] ** 2)   # carrier to my goal
                     mg = np.sqrt((px - gx) ** 2 + py * py)
-                    tackle = d_ball[p] <= SLIDE_DIST and (cg < mg or cg < DANGER_DIST)
+                    tackle = d_ball <= SLIDE_DIST and (cg < mg or cg < DANGER_DIST)
             if r == GOALKEEPER and not owned:
                 qx, qy, on = gk._shot_block(bx, by, bvx, bvy, True, px, py, sgn, 1.0, prm)
                 if on:
@@ -272,6 +277,8 @@ def _bot_kernel(players, cols, keeper_strategy, pos, vel, ball_pos, ball_vel, ba
 # ----------------------------------------------------------------------------- public
 
 def _check_keeper_strategy(keeper_strategy) -> int:
+    if type(keeper_strategy) is int and 0 <= keeper_strategy <= 2:    # LINE, BISECTOR, NARROW
+        return keeper_strategy
     if isinstance(keeper_strategy, (bool, np.bool_)) or keeper_strategy not in KEEPER_STRATEGIES:
         raise ValueError("keeper_strategy must be goalkeeping.LINE, BISECTOR or NARROW, "
                          f"got {keeper_strategy!r}")
@@ -314,7 +321,7 @@ def bot_controls_into(state: WorldState, geo: Geometry, players: np.ndarray, out
     ks = _check_keeper_strategy(keeper_strategy)
     A = _arrays(geo)
     p, _ = _players_cols(A, players, state.n_players)
-    _run(state, A, p, _check_cols(cols, p.shape[0], out), ks, out)
+    _run(state, A, p, _check_cols(cols, p.shape[0], out, A), ks, out)
 
 
 def _run(state: WorldState, A, p: np.ndarray, cols: np.ndarray, ks: int, c: Controls) -> None:

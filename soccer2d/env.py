@@ -212,7 +212,8 @@ class VecEnv:
                 mine = commands.command_controls(s, geo, self.controlled, a)
             else:
                 a = self._validate_skills(actions)
-                mine = self._skills.skill_controls(s, geo, self.controlled, a)
+                self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)
+                return full
             full.overwrite(self._ctrl_index, mine)
         return full
 

@@ -43,8 +43,8 @@ import numpy as np
 from ._jit import jit
 from .controls import Controls
 from .physics import Geometry
-from .skills import (_BOXW, _GW2, _HL, _PDEPTH, KIND_SEEK, _arrays, _check_players,
-                     _intent, _param, _players_cols, _store, _unit)
+from .skills import (_BOXW, _GW2, _HL, _PDEPTH, KIND_SEEK, _arrays, _check_players, _intent,
+                     _param, _players_cols, _store, _unit)
 from .state import WorldState
 
 LINE, BISECTOR, NARROW, PREDICT = 0, 1, 2, 3

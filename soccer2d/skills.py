@@ -168,16 +168,20 @@ class _Arrays:
         self.home = np.ascontiguousarray(geo.roster.home, dtype=np.float64)
         self.n_players = int(self.team.shape[0])
         self.players: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        self.cols: dict[tuple[bytes, int], np.ndarray] = {}
 
 
-_ARRAYS: "weakref.WeakKeyDictionary[Geometry, _Arrays]" = weakref.WeakKeyDictionary()
+_ARRAYS: dict[int, tuple[weakref.ref, _Arrays]] = {}
 
 
 def _arrays(geo: Geometry) -> _Arrays:
-    a = _ARRAYS.get(geo)
-    if a is None:
-        a = _ARRAYS[geo] = _Arrays(geo)
-    return a
+    """The cached :class:`_Arrays` of ``geo`` (keyed by identity; dropped with the Geometry)."""
+    hit = _ARRAYS.get(id(geo))
+    if hit is None or hit[0]() is not geo:
+        key = id(geo)
+        hit = _ARRAYS[key] = (weakref.ref(geo, lambda _, k=key: _ARRAYS.pop(k, None)),
+                              _Arrays(geo))
+    return hit[1]
 
 
 def _check_players(players: np.ndarray, n_players: int) -> np.ndarray:
@@ -218,7 +222,7 @@ def _check_finite(x: np.ndarray, name: str) -> None:
         raise ValueError(f"{name} must be finite (no NaN or inf)")
 
 
-_MATES: "weakref.WeakKeyDictionary[Geometry, np.ndarray]" = weakref.WeakKeyDictionary()
+_MATES: weakref.WeakKeyDictionary[Geometry, np.ndarray] = weakref.WeakKeyDictionary()
 
 
 def teammates_table(geo: Geometry) -> np.ndarray:
@@ -315,50 +319,66 @@ def _store(b, n, it, tackle, catch, move, c_sprint, c_dribble, face, kick, kick_
 
 
 @jit
+def _path_setup(bvx, bvy, air, prm):
+    """Ball speed, airborne steps left ``A = ceil(ball_air)`` and the landing factor of a path."""
+    A = np.ceil(air) if air > 0.0 else 0.0
+    return np.sqrt(bvx * bvx + bvy * bvy), A, (prm[_LAND] if A > 0.0 else 1.0)
+
+
+@jit
+def _path_factor(k, f, speed, A, land, owned, prm):
+    """Velocity factor of step ``k + 1`` of the predicted ball path, and step ``k + 2``'s ``f``.
+
+    ``f`` is the decay factor (1 for k = 0): ``ball_air_decay^k`` while airborne,
+    then ``ball_air_decay^A * land * ball_decay^(k - A)``; 0 once a rolling ball
+    is slower than ``ball_stop_speed``; 1 for an owned ball.
+    """
+    fac = f
+    if owned:
+        fac = 1.0
+    elif k >= A and k > 0 and speed * fac < prm[_BSTOP]:
+        fac = 0.0
+    if k + 1 < A:
+        f *= prm[_ADEC]
+    elif k + 1 == A:
+        f *= prm[_ADEC] * land
+    else:
+        f *= prm[_BDEC]
+    return fac, f
+
+
+@jit
 def _ball_path_into(bx, by, bvx, bvy, air, owned, prm, out):
     """Predicted ball positions after 0 .. H steps into ``out`` (H + 1, 2) (predict_ball_path)."""
-    H = out.shape[0] - 1
-    speed = np.sqrt(bvx * bvx + bvy * bvy)
-    A = np.ceil(air) if air > 0.0 else 0.0          # airborne steps left
-    land = prm[_LAND] if A > 0.0 else 1.0
-    f = 1.0                                           # speed factor of step k + 1
-    disp = 0.0
+    speed, A, land = _path_setup(bvx, bvy, air, prm)
+    f, disp = 1.0, 0.0
     out[0, 0], out[0, 1] = bx, by
-    for k in range(H):
-        fac = f
-        if owned:
-            fac = 1.0
-        elif k >= A and k > 0 and speed * fac < prm[_BSTOP]:
-            fac = 0.0
+    for k in range(out.shape[0] - 1):
+        fac, f = _path_factor(k, f, speed, A, land, owned, prm)
         disp += fac * prm[_DT]
         out[k + 1, 0], out[k + 1, 1] = bx + bvx * disp, by + bvy * disp
-        if k + 1 < A:
-            f *= prm[_ADEC]
-        elif k + 1 == A:
-            f *= prm[_ADEC] * land
-        else:
-            f *= prm[_BDEC]
 
 
 @jit
-def _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, out):
-    """The predicted path of env ``b``'s ball into ``out`` (H + 1, 2)."""
-    _ball_path_into(ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1], ball_air[b],
-                    ball_owner[b] >= 0, prm, out)
+def _intercept(px, py, vx, vy, bx, by, bvx, bvy, air, owned, R, G, prm):
+    """Earliest reachable point of the predicted ball path: point, step and the speed it needs.
 
-
-@jit
-def _intercept(px, py, vx, vy, path, R, G, prm):
-    """Earliest reachable point of ``path`` (H + 1, 2): point, step and the speed it needs."""
-    H = path.shape[0] - 1
-    steps = H
+    The path is followed step by step (as :func:`_ball_path_into`) up to the
+    horizon ``H = len(R) - 1``; its final point if no step is reachable.
+    """
+    H = R.shape[0] - 1
+    speed, A, land = _path_setup(bvx, bvy, air, prm)
+    f, disp = 1.0, 0.0
+    ix, iy, steps = bx, by, H
     for k in range(H + 1):
-        dx = path[k, 0] - (px + vx * G[k])
-        dy = path[k, 1] - (py + vy * G[k])
+        if k > 0:
+            fac, f = _path_factor(k - 1, f, speed, A, land, owned, prm)
+            disp += fac * prm[_DT]
+        ix, iy = bx + bvx * disp, by + bvy * disp
+        dx, dy = ix - (px + vx * G[k]), iy - (py + vy * G[k])
         if np.sqrt(dx * dx + dy * dy) <= R[k] + prm[_CTRLR]:
             steps = k
             break
-    ix, iy = path[steps, 0], path[steps, 1]
     dx, dy = ix - px, iy - py
     need = min(np.sqrt(dx * dx + dy * dy) / (max(steps, 1) * prm[_DT]), prm[_STOP])
     return ix, iy, steps, need
@@ -409,7 +429,7 @@ def _goal_point(k, sign, ball_y, inset, prm):
 
 @jit
 def _skill_intent(b, p, op, tx, ty, recv, flag, power, pos, vel, ball_pos, ball_vel, ball_air,
-                  ball_owner, prm, R, G, path):
+                  ball_owner, prm, R, G):
     """The :func:`_intent` of player ``p`` of env ``b`` performing skill ``op``.
 
     ``OP_HOLD``; ``OP_SEEK`` to (tx, ty), sprinting if ``flag``; ``OP_INTERCEPT``
@@ -427,8 +447,9 @@ def _skill_intent(b, p, op, tx, ty, recv, flag, power, pos, vel, ball_pos, ball_
         if owner:
             sprint = flag
         else:
-            _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
-            gx, gy, _, min_speed = _intercept(px, py, vx, vy, path, R, G, prm)
+            gx, gy, _, min_speed = _intercept(px, py, vx, vy, bx, by, ball_vel[b, 0],
+                                              ball_vel[b, 1], ball_air[b], ball_owner[b] >= 0,
+                                              R, G, prm)
             sprint = True
     elif op == OP_DRIBBLE:
         kind, wx, wy = KIND_DRIBBLE, tx, ty
@@ -450,12 +471,11 @@ def _skill_ops_kernel(op, xy, recv, flag, power, players, cols, pos, vel, ball_p
                       ball_air, ball_owner, prm, R, G, move, c_sprint, c_dribble, face, kick,
                       kick_vel, kick_loft, c_tackle, c_catch):
     B, N = recv.shape
-    path = np.empty((R.shape[0], 2))
     for b in range(B):
         for m in range(N):
             it = _skill_intent(b, players[m], op, xy[b, m, 0], xy[b, m, 1], recv[b, m],
                                flag[b, m], power[b, m], pos, vel, ball_pos, ball_vel, ball_air,
-                               ball_owner, prm, R, G, path)
+                               ball_owner, prm, R, G)
             _store(b, cols[m], it, False, False, move, c_sprint, c_dribble, face, kick, kick_vel,
                    kick_loft, c_tackle, c_catch)
 
@@ -465,7 +485,6 @@ def _skill_actions_kernel(actions, players, cols, pos, vel, ball_pos, ball_vel, 
                           ball_owner, sign, home, mates, dribble_dirs, prm, R, G, move, c_sprint,
                           c_dribble, face, kick, kick_vel, kick_loft, c_tackle, c_catch):
     B, N = actions.shape
-    path = np.empty((R.shape[0], 2))
     for b in range(B):
         for m in range(N):
             a, p = actions[b, m], players[m]
@@ -482,7 +501,7 @@ def _skill_actions_kernel(actions, players, cols, pos, vel, ball_pos, ball_vel, 
             elif a >= N_FIXED_SKILLS:
                 op, recv = OP_PASS, mates[p, a - N_FIXED_SKILLS]
             it = _skill_intent(b, p, op, tx, ty, recv, False, 1.0, pos, vel, ball_pos, ball_vel,
-                               ball_air, ball_owner, prm, R, G, path)
+                               ball_air, ball_owner, prm, R, G)
             _store(b, cols[m], it, False, False, move, c_sprint, c_dribble, face, kick, kick_vel,
                    kick_loft, c_tackle, c_catch)
 
@@ -490,20 +509,21 @@ def _skill_actions_kernel(actions, players, cols, pos, vel, ball_pos, ball_vel, 
 @jit
 def _path_kernel(ball_pos, ball_vel, ball_air, ball_owner, prm, out):
     for b in range(out.shape[0]):
-        _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, out[b])
+        _ball_path_into(ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1],
+                        ball_air[b], ball_owner[b] >= 0, prm, out[b])
 
 
 @jit
 def _intercept_kernel(players, pos, vel, ball_pos, ball_vel, ball_air, ball_owner, prm, R, G,
                       point, steps):
     B, N = steps.shape
-    path = np.empty((R.shape[0], 2))
     for b in range(B):
-        _ball_path_point(b, ball_pos, ball_vel, ball_air, ball_owner, prm, path)
         for m in range(N):
             p = players[m]
             point[b, m, 0], point[b, m, 1], steps[b, m], _ = _intercept(
-                pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1], path, R, G, prm)
+                pos[b, p, 0], pos[b, p, 1], vel[b, p, 0], vel[b, p, 1], ball_pos[b, 0],
+                ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1], ball_air[b], ball_owner[b] >= 0,
+                R, G, prm)
 
 
 @jit
@@ -662,8 +682,7 @@ def go_home(state: WorldState, geo: Geometry, players: np.ndarray,
 
 def hold(state: WorldState, geo: Geometry, players: np.ndarray) -> Controls:
     """Stand still: brake to a standstill (no kick, no dribble). Returns Controls (B, N)."""
-    p, B, N = _setup(state, players)
-    return _run_ops(state, geo, p, OP_HOLD)
+    return _run_ops(state, geo, _check_players(players, state.n_players), OP_HOLD)
 
 
 def dribble(state: WorldState, geo: Geometry, players: np.ndarray,
@@ -791,20 +810,31 @@ def skill_controls_into(state: WorldState, geo: Geometry, players: np.ndarray,
         raise ValueError(f"skill actions must be in [0, n) with n = {n_act.tolist()} for "
                          f"players {p.tolist()} (names: SKILL_NAMES + pass_k), "
                          f"got {np.unique(a).tolist()}")
-    cols = _check_cols(cols, N, out)
+    cols = _check_cols(cols, N, out, A)
     _skill_actions_kernel(a, p, cols, state.pos, state.vel, state.ball_pos, state.ball_vel,
                           state.ball_air, state.ball_owner, A.sign, A.home, mates, _DRIBBLE_DIRS,
                           A.prm, A.R, A.G, out.move, out.sprint, out.dribble, out.face, out.kick,
                           out.kick_vel, out.kick_loft, out.tackle, out.catch)
 
 
-def _check_cols(cols, n: int, out: Controls) -> np.ndarray:
-    """Output columns (N,) int64 inside ``out``'s player axis."""
+def _check_cols(cols, n: int, out: Controls, A: _Arrays | None = None) -> np.ndarray:
+    """Output columns (N,) int64 inside ``out``'s player axis (cached in ``A`` when given)."""
+    width = out.move.shape[1]
+    if A is not None and isinstance(cols, np.ndarray) and cols.dtype == np.int64:
+        key = (cols.tobytes(), width)
+        hit = A.cols.get(key)
+        if hit is None:
+            hit = _check_cols(cols, n, out)
+            if len(A.cols) < 64:
+                A.cols[key] = hit
+        elif hit.shape[0] != n:
+            raise TypeError(f"cols must be a 1-D integer array of {n} output columns, got "
+                            f"shape {cols.shape}")
+        return hit
     c = np.asarray(cols)
     if c.shape != (n,) or not np.issubdtype(c.dtype, np.integer):
         raise TypeError(f"cols must be a 1-D integer array of {n} output columns, got dtype "
                         f"{c.dtype} and shape {c.shape}")
-    width = out.move.shape[1]
     if n and (c.min() < 0 or c.max() >= width):
         raise ValueError(f"cols must be in [0, {width}), got {c.tolist()}")
     return np.ascontiguousarray(c, dtype=np.int64)

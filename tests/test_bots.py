@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from soccer2d import bots
 from soccer2d import goalkeeping as G
 from soccer2d.config import PhysicsConfig, PitchConfig
-from soccer2d.controls import Controls
+from soccer2d.controls import FIELDS, Controls
 from soccer2d.physics import Geometry, step
 from soccer2d.state import DEFENDER, FORWARD, GOALKEEPER, MIDFIELDER, Roster, WorldState
 
@@ -216,3 +216,38 @@ def test_full_match_of_bots_runs_and_scores():
     result, _, first = play(s, geo, np.arange(22), 600)
     assert (first >= 0).all()  # somebody always gets the ball
     assert (result >= 0).any()  # something happens (a goal or an out) in 60 s
+
+
+def test_bot_controls_into_writes_exactly_its_columns():
+    s, geo = eleven_a_side(5, seed=5)
+    players = np.array([1, 4, 12, 20])
+    cols = np.array([7, 0, 3, 21])
+    ref = bots.bot_controls(s, geo, players)
+    full = Controls.idle(5, 22)
+    for f in FIELDS:                       # sentinels: every field must be overwritten
+        getattr(full, f)[...] = True if getattr(full, f).dtype == bool else 7.0
+    bots.bot_controls_into(s, geo, players, full, cols)
+    others = np.setdiff1d(np.arange(22), cols)
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(full, f)[:, cols], getattr(ref, f), err_msg=f)
+        sentinel = True if getattr(full, f).dtype == bool else 7.0
+        assert (getattr(full, f)[:, others] == sentinel).all(), f
+    with pytest.raises(ValueError, match="cols"):
+        bots.bot_controls_into(s, geo, players, full, np.array([0, 1, 2, 22]))
+    with pytest.raises(TypeError, match="cols"):
+        bots.bot_controls_into(s, geo, players, full, np.array([0, 1]))
+    with pytest.raises(ValueError, match="keeper_strategy"):
+        bots.bot_controls_into(s, geo, players, full, cols, keeper_strategy=G.PREDICT)
+
+
+def test_env_bots_play_the_bot_rules():
+    import soccer2d
+    env = soccer2d.make_vec("academy_3_vs_1", 3, seed=0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        env.step(rng.integers(0, 19, (3, 3)))
+    ref = bots.bot_controls(env.state, env.geo, env.bots)
+    full = env._controls(rng.integers(0, 19, (3, 3)))
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(full, f)[:, env.bots], getattr(ref, f), err_msg=f)

@@ -114,6 +114,15 @@ def test_independent_trains_each_player_with_bots_then_evaluates_together(monkey
     assert tuple(env.controlled) == (0, 1) and tuple(env.bots) == (2, 3)  # agents on both attackers
     result = evaluate(together, episodes=3, seed=0)
     assert result["returns"].shape == (3,) and set(result["returns"]) <= {-1.0, 0.0, 1.0}
+    assert result["std"] == np.std(result["returns"])  # population std, as the paper's Tables 2-5
+
+
+
+def test_train_independent_same_seed_same_learners():
+    kwargs = dict(seed=5, num_envs=8, env_kwargs={"rewards": "scoring,checkpoints"}, epsilon=0.5)
+    (first, _), (second, _) = (train_independent("academy_2_vs_1", (0, 1), 150, **kwargs) for _ in range(2))
+    assert all(np.count_nonzero(t.learners[0].Q) for t in first)  # checkpoint rewards were learnt
+    assert all(a.learners[0].Q.tobytes() == b.learners[0].Q.tobytes() for a, b in zip(first, second))
 
 
 def test_combine_a_subset_leaves_the_rest_to_bots():

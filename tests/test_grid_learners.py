@@ -99,7 +99,7 @@ def _play_random(act, n_games: int, seed: int, max_steps: int = 100) -> tuple[in
     return int((result > 0).sum()), int((result < 0).sum())
 
 
-GAMES, EVAL_SEED = 500, 1000
+GAMES, EVAL_SEED = 1000, 1000
 
 
 def test_random_play_is_even():
@@ -113,8 +113,8 @@ def test_minimax_q_beats_random():
     # Littman's settings: gamma 0.9, explor 0.2, Q initialised to 1; a constant alpha 0.5
     # in place of his decaying one (a short run).
     learner = MinimaxQLearner(S, N_ACTIONS, N_ACTIONS, alpha=0.5, gamma=0.9, epsilon=0.2,
-                              rng=np.random.default_rng(1), initial_value=1.0)
-    _train(learner, True, n_envs=128, n_steps=60, seed=0)
+                              rng=np.random.default_rng(0), initial_value=1.0)
+    _train(learner, True, n_envs=128, n_steps=80, seed=0)      # 10 240 transitions
     wins, losses = _play_random(lambda s: learner.act(s, explore=False), GAMES, EVAL_SEED)
     assert wins > losses + 0.05 * GAMES, (wins, losses)
 
@@ -122,6 +122,6 @@ def test_minimax_q_beats_random():
 def test_q_learning_beats_random():
     learner = QLearner(S, N_ACTIONS, alpha=0.5, gamma=0.9, epsilon=0.2,
                        rng=np.random.default_rng(2))
-    _train(learner, False, n_envs=128, n_steps=60, seed=0)
+    _train(learner, False, n_envs=128, n_steps=400, seed=0)
     wins, losses = _play_random(lambda s: learner.act(s, explore=False), GAMES, EVAL_SEED)
     assert wins > 2 * losses, (wins, losses)

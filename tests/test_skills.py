@@ -5,7 +5,7 @@ import pytest
 
 from soccer2d import skills as S
 from soccer2d.config import PhysicsConfig, PitchConfig
-from soccer2d.controls import Controls
+from soccer2d.controls import FIELDS, Controls
 from soccer2d.physics import Geometry, step
 from soccer2d.state import FORWARD, GOALKEEPER, MIDFIELDER, Roster, WorldState
 
@@ -333,3 +333,23 @@ def test_no_nan_for_degenerate_states():
         for f in ("move", "face", "kick_vel"):
             assert np.isfinite(getattr(c, f)).all()
             assert (np.linalg.norm(c.move, axis=-1) <= 1.0 + 1e-12).all()
+
+
+def test_skill_controls_into_writes_exactly_its_columns():
+    rng = np.random.default_rng(4)
+    B = 6
+    s, geo = world([(0.0, 0.0), (10.0, 5.0), (20.0, -5.0), (30.0, 0.0)], [0, 0, 1, 1], B=B)
+    s.pos[:] = rng.uniform(-30, 30, (B, 4, 2))
+    s.ball_owner[:] = rng.integers(-1, 4, B)
+    players, cols = np.array([3, 0]), np.array([1, 2])
+    actions = rng.integers(0, 15, (B, 2))
+    ref = S.skill_controls(s, geo, players, actions)
+    full = Controls.idle(B, 4)
+    full.move[...] = 5.0
+    full.kick[...] = True
+    S.skill_controls_into(s, geo, players, actions, full, cols)
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(full, f)[:, cols], getattr(ref, f), err_msg=f)
+    assert (full.move[:, [0, 3]] == 5.0).all() and full.kick[:, [0, 3]].all()
+    with pytest.raises(ValueError, match="skill actions"):
+        S.skill_controls_into(s, geo, players, np.full((B, 2), 99), full, cols)

@@ -57,19 +57,13 @@ def _check_steps(name: str, value: object) -> int:
     return int(value)
 
 
-def train(team: Team, env: soccer2d.VecEnv, steps: int, *, seed: Optional[int] = None,
-          action_repeat: int = 1) -> dict[str, np.ndarray]:
-    """Run ``steps`` batched env steps, updating the team on every finished decision.
+def train(team: Team, env: soccer2d.VecEnv, steps: int, *,
+          seed: Optional[int] = None) -> dict[str, np.ndarray]:
+    """Run ``steps`` batched env steps, updating the team after each.
 
     Off-policy learners: act, step, update, act. On-policy (SARSA): the next
     actions are chosen on the successor observations before the update; envs
     that auto-reset then act again on their new first observation.
-
-    With ``action_repeat = k > 1`` each env holds its team's action for ``k``
-    env steps (or until its episode ends) and the team learns one transition per
-    decision: from the observation where it chose, the rewards summed over the
-    held steps (undiscounted), to the observation after them. ``k = 1`` (the
-    default) is the paper's one decision per frame.
 
     Parameters
     ----------
@@ -80,8 +74,6 @@ def train(team: Team, env: soccer2d.VecEnv, steps: int, *, seed: Optional[int] =
         Number of ``env.step`` calls; ``steps * env.num_envs`` timesteps.
     seed : int, optional
         Passed to ``env.reset(seed=...)`` (default: the env's own seed).
-    action_repeat : int
-        Env steps per decision, ``k >= 1``.
 
     Returns
     -------
@@ -94,34 +86,24 @@ def train(team: Team, env: soccer2d.VecEnv, steps: int, *, seed: Optional[int] =
     """
     team.check_env(env)
     steps = _check_steps("steps", steps)
-    k = _check_steps("action_repeat", action_repeat)
     B, N = env.num_envs, env.n_agents
     side = int(env.agent_team[0])
     obs, _ = env.reset(seed=seed)
     ret, score, length = np.zeros(B), np.zeros(B), np.zeros(B, dtype=np.int64)
     rows: dict[str, list] = {"timestep": [], "returns": [], "scoring": [], "env": [], "length": []}
-    start, actions = obs, team.act(obs)      # the decision: where it was taken, and what
-    held, summed = np.zeros(B, dtype=np.int64), np.zeros((B, N))
+    actions = team.act(obs)
     for t in range(steps):
         next_obs, rewards, terminated, _truncated, info = env.step(actions)
+        succ = successor_obs(next_obs, info)
         done = info["done"]
-        held += 1
-        summed += rewards
-        decide = done | (held >= k)
-        if decide.any():
-            c = slice(None) if decide.all() else np.flatnonzero(decide)
-            succ = successor_obs(next_obs, info)[c]
-            if team.on_policy:
-                chosen = team.act(succ)
-                team.update(start[c], actions[c], summed[c], succ, terminated[c], chosen)
-                ended = done[c]
-                if ended.any():
-                    chosen[ended] = team.act(next_obs[c][ended])
-            else:
-                team.update(start[c], actions[c], summed[c], succ, terminated[c])
-                chosen = team.act(next_obs[c])
-            start, actions = start.copy(), actions.copy()
-            start[c], actions[c], held[c], summed[c] = next_obs[c], chosen, 0, 0.0
+        if team.on_policy:
+            next_actions = team.act(succ)
+            team.update(obs, actions, rewards, succ, terminated, next_actions)
+            if done.any():
+                next_actions[done] = team.act(next_obs[done])
+        else:
+            team.update(obs, actions, rewards, succ, terminated)
+            next_actions = team.act(next_obs)
         ret += team_reward(rewards, N)
         score += _scoring(info["goal"], side)
         length += 1
@@ -133,6 +115,7 @@ def train(team: Team, env: soccer2d.VecEnv, steps: int, *, seed: Optional[int] =
             rows["env"].append(idx)
             rows["length"].append(length[idx])
             ret[idx], score[idx], length[idx] = 0.0, 0.0, 0
+        obs, actions = next_obs, next_actions
     dtypes = {"timestep": np.int64, "returns": np.float64, "scoring": np.float64, "env": np.int64,
               "length": np.int64}
     return {k: (np.concatenate(v).astype(dtypes[k]) if v else np.zeros(0, dtype=dtypes[k]))
@@ -140,8 +123,7 @@ def train(team: Team, env: soccer2d.VecEnv, steps: int, *, seed: Optional[int] =
 
 
 def evaluate(team: Team, scenario: Optional[str] = None, episodes: int = EVAL_EPISODES, seed: int = 0, *,
-             explore: bool = False, batch_size: int = 200, action_repeat: int = 1,
-             **env_kwargs: Any) -> dict[str, Any]:
+             explore: bool = False, batch_size: int = 200, **env_kwargs: Any) -> dict[str, Any]:
     """Mean, std, max and min of the scoring return over ``episodes`` episodes.
 
     Episode ``e`` is the first episode of an env reset with seed ``seed + e``
@@ -160,8 +142,6 @@ def evaluate(team: Team, scenario: Optional[str] = None, episodes: int = EVAL_EP
     seed : int
     explore : bool
     batch_size : int
-    action_repeat : int
-        Env steps each decision is held for (as in :func:`train`).
     **env_kwargs
         Extra :func:`soccer2d.make_vec` arguments (rewards stay ``"scoring"`` unless given).
 
@@ -174,7 +154,6 @@ def evaluate(team: Team, scenario: Optional[str] = None, episodes: int = EVAL_EP
     """
     episodes = _check_steps("episodes", episodes)
     batch_size = _check_steps("batch_size", batch_size)
-    k = _check_steps("action_repeat", action_repeat)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     scenario = team.scenario if scenario is None else scenario
@@ -187,14 +166,10 @@ def evaluate(team: Team, scenario: Optional[str] = None, episodes: int = EVAL_EP
         obs, _ = env.reset()
         N, ret = env.n_agents, np.zeros(B)
         running = np.ones(B, dtype=bool)
-        actions, held = team.act(obs, explore=explore), 0
         while running.any():
-            obs, rewards, _term, _trunc, info = env.step(actions)
+            obs, rewards, _term, _trunc, info = env.step(team.act(obs, explore=explore))
             ret += np.where(running, team_reward(rewards, N), 0.0)
             running &= ~info["done"]
-            held += 1
-            if held == k:  # only each env's first episode counts, so all envs decide together
-                actions, held = team.act(obs, explore=explore), 0
         returns[start:start + B] = ret
     return {"mean": float(returns.mean()), "std": float(returns.std()), "max": float(returns.max()),
             "min": float(returns.min()), "episodes": episodes, "returns": returns}

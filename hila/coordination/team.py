@@ -43,7 +43,8 @@ from hila.coordination.states import (
 )
 from hila.learners import JointActionQLearner, SarsaLearner, joint_action_index, joint_action_tuple
 
-__all__ = ["MODES", "Team", "CentralizedTeam", "ConcurrentTeam", "SharedTeam", "team_reward", "distinct_rounds"]
+__all__ = ["MODES", "Team", "CentralizedTeam", "ConcurrentTeam", "SharedTeam", "team_reward",
+           "distinct_rounds"]
 
 MODES = ("centralized", "concurrent", "parameter_sharing", "independent_with_bots")
 
@@ -269,7 +270,8 @@ class ConcurrentTeam(Team):
         if len(learners) != len(controlled):
             raise ValueError(f"{mode} needs one learner per controlled player: "
                              f"{len(learners)} learners for players {tuple(controlled)}")
-        super().__init__(mode, scenario, controlled, learners, [(p,) for p in controlled], n_actions, sequential)
+        drives = [(p,) for p in controlled]
+        super().__init__(mode, scenario, controlled, learners, drives, n_actions, sequential)
 
     def act(self, obs: np.ndarray, *, explore: bool = True) -> np.ndarray:
         """Actions (B, N): column ``i`` from learner ``i`` on ``obs[:, i]``."""

@@ -16,8 +16,9 @@ kicking_drill
     60 steps (6 s).
 dribbling_drill
     *Pitch:* a midfielder (the agent) on the ball at the centre spot, facing
-    the goal; with ``n_defenders=1`` a centre-back bot at (27.5, 0) as in the
-    academy drills. *Reward:* +1 when the agent owns the ball inside the
+    the goal (``start="random"``: anywhere with ``x`` in [0, 34] m, ``y`` in
+    [-15, 15] m, for training); with ``n_defenders=1`` a centre-back bot at
+    (27.5, 0) as in the academy drills. *Reward:* +1 when the agent owns the ball inside the
     opponents' penalty area (``x >= L - 16.5``, ``|y| <= 20.16``), else 0.
     *End:* that success, the ball out of play, an opponent winning the ball,
     or 150 steps (15 s).
@@ -39,7 +40,7 @@ reward), a drill env does (``hila.soccer.DrillVecEnv``).
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
