@@ -31,8 +31,9 @@ states of a match.  soccer2d's ``tabular`` observation was tried first and did
 not work for skills: it has no ball distance, so a chase or a dribble stays in
 one state for seconds and its action values are flat; without the running
 direction a skill learned "sprint" (keep running) and stood still from rest.
-A group learner sees :func:`group_state`: the ``tabular`` observation without
-the ball direction (x-zone, y-zone, possession, pressure; ``N_GROUP_STATES = 400``).
+A group learner sees :func:`group_state`: x-zone, possession and pressure of
+the ``tabular`` observation (``N_GROUP_STATES = 80``; with the 400 states that
+keep the y-zone, 300 cycles of 1 v 1 visit most states about once).
 
 Decisions.  A skill chooses a GRF action every ``SKILL_REPEAT = 5`` steps
 (0.5 s) and holds it (action repeat, as the frame skip of Atari and GRF
@@ -85,7 +86,7 @@ RUN_TOWARD_COS = np.cos(np.pi / 4)
 N_SECTORS, N_BALL_DIST, N_GOAL_DIST, N_GOAL_BEARING, N_RUN = 8, 3, 3, 3, 3
 N_BALL = 1 + 2 * N_SECTORS * N_BALL_DIST          # at his feet | (free, other) x sector x distance
 N_SKILL_STATES = N_BALL * N_GOAL_DIST * N_GOAL_BEARING * N_RUN
-N_GROUP_STATES = obs_mod.N_X * obs_mod.N_Y * obs_mod.N_POSSESSION * obs_mod.N_PRESSURE
+N_GROUP_STATES = obs_mod.N_X * obs_mod.N_POSSESSION * obs_mod.N_PRESSURE
 
 DRILLS: dict[str, Callable[..., soccer2d.Scenario]] = {
     "kicking_drill": skill_drills.kicking_drill,
@@ -153,10 +154,12 @@ def skill_state(state: WorldState, geo: Geometry, agents: Any) -> np.ndarray:
 
 
 def group_state(tabular: Any) -> np.ndarray:
-    """A group learner's state: the ``tabular`` observation without the ball direction.
+    """A group learner's state: x-zone, possession and pressure of the ``tabular`` observation.
 
-    ``tabular // 9`` = ``((x * 5 + y) * 4 + poss) * 4 + press`` in ``range(N_GROUP_STATES)``
-    (:func:`soccer2d.observations.tabular`).
+    ``tabular = (((x * 5 + y) * 4 + poss) * 4 + press) * 9 + ball_dir``
+    (:func:`soccer2d.observations.tabular`) maps to ``(x * 4 + poss) * 4 + press``
+    in ``range(N_GROUP_STATES)`` (80): the y-zone and the ball direction are
+    dropped (the skills look after them).
 
     Parameters
     ----------
@@ -164,13 +167,15 @@ def group_state(tabular: Any) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray, same shape, int64 in ``[0, 400)``
+    numpy.ndarray, same shape, int64 in ``[0, 80)``
     """
     t = np.asarray(tabular)
     if t.dtype.kind not in "iu" or (t.size and (t.min() < 0 or t.max() >= obs_mod.TABULAR_SIZE)):
         raise ValueError(f"expected soccer2d tabular observations (ints in "
                          f"[0, {obs_mod.TABULAR_SIZE})), got {t.dtype} values")
-    return t.astype(np.int64) // obs_mod.N_BALL_DIR
+    t = t.astype(np.int64) // obs_mod.N_BALL_DIR
+    poss_press = obs_mod.N_POSSESSION * obs_mod.N_PRESSURE
+    return t // (obs_mod.N_Y * poss_press) * poss_press + t % poss_press
 
 
 class DrillVecEnv(soccer2d.VecEnv):

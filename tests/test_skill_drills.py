@@ -218,7 +218,7 @@ def test_random_and_chasing_policies_on_positioning():
     sector_to_action = np.array([5, 4, 3, 2, 1, 8, 7, 6])   # E, NE, N, NW, W, SW, S, SE
 
     def chase(states, g):
-        ball = states // 9
+        ball = states // 27                   # (ball, goal distance, bearing, run)
         return np.where(ball == 0, IDLE, sector_to_action[((ball - 1) // 3) % 8])
 
     chased = first_episode_returns(env, chase, 500, rng)
@@ -236,20 +236,26 @@ def test_skill_state_hand_computed():
     s.pos[:, 0] = [[0.0, 0.0], [0.0, 0.0], [40.0, 10.0], [0.0, 0.0]]
     s.ball_owner[:] = [0, -1, -1, 1]
     s.ball_pos[:] = [[0.5, 0.0], [5.0, 0.0], [40.0, 12.5], [-1.0, -1.0]]
+    s.sticky_dir[:] = 0.0
+    s.sticky_dir[2, 0] = [0.0, 1.0]          # env 2: running north, towards the ball
+    s.sticky_dir[3, 0] = [1.0, 0.0]          # env 3: running east, away from the ball
     got = skill_state(s, env.geo, [0])[:, 0]
     # goal 52.5 m straight ahead: distance bin 2 (> 30), bearing bin 1 (within +-20 deg)
-    # env 0: own ball -> ball code 0                          -> (0 * 3 + 2) * 3 + 1 = 7
-    # env 1: free ball 5 m east: sector 0, distance bin 1 -> code 1 + 0 + 1 = 2 -> (2*3+2)*3+1
-    # env 2: free ball 2.5 m north (sector 2, bin 0): code 1 + 2*3 + 0 = 7; goal 16.0 m away
-    #        (bin 0) at bearing -39 deg (bin 0)                 -> (7 * 3 + 0) * 3 + 0 = 63
-    # env 3: the CB holds it 1.4 m south-west (sector 5, bin 0): code 1 + (8 + 5) * 3 = 40
-    assert got.tolist() == [7, 25, 63, (40 * 3 + 2) * 3 + 1]
+    # env 0: own ball -> ball code 0, not running        -> ((0 * 3 + 2) * 3 + 1) * 3 + 0 = 21
+    # env 1: free ball 5 m east: sector 0, distance bin 1 -> code 1 + 0 + 1 = 2
+    #                                                     -> ((2 * 3 + 2) * 3 + 1) * 3 = 75
+    # env 2: free ball 2.5 m north (sector 2, bin 0): code 1 + 2 * 3 + 0 = 7; goal 16.0 m away
+    #        (bin 0) at bearing -39 deg (bin 0); running at the ball (1) -> (7 * 9) * 3 + 1 = 190
+    # env 3: the CB holds it 1.4 m south-west (sector 5, bin 0): code 1 + (8 + 5) * 3 = 40;
+    #        running east, 135 deg off the ball (2)    -> ((40 * 3 + 2) * 3 + 1) * 3 + 2 = 1103
+    assert got.tolist() == [21, 75, 190, 1103]
     # the right team sees the same thing mirrored
     cb = skill_state(s, env.geo, [1])[:, 0]
     s2 = s.copy()
     s2.pos[:, 1] = -s.pos[:, 0]
     s2.ball_pos[:] = -s.ball_pos
     s2.ball_owner[:] = np.where(s.ball_owner == 0, 1, np.where(s.ball_owner == 1, 0, -1))
+    s2.sticky_dir[:, 1] = -s.sticky_dir[:, 0]
     assert skill_state(s2, env.geo, [1])[:, 0].tolist() == got.tolist()
     assert cb.shape == (4,)
 

@@ -1,0 +1,121 @@
+"""Littman-style grid soccer as a :class:`hila.mas.HilaEnvironment` (k v k, team A learns).
+
+Description
+    Team A's ``k`` players are the HILA agents; team B's play uniformly at
+    random (drawn from the cycle's rng). A learning cycle is one game: it ends
+    on a goal or after ``max_steps`` steps.
+Observation (per agent)
+    Local and partial: the agent's square, his nearest teammate's square and
+    who holds the ball (the agent, a teammate, an opponent):
+    ``(own * n_squares + mate) * 3 + holder``, so ``3 * n_squares**2`` states
+    (1200 on 4 x 5). With ``k = 1`` the "teammate" is the agent himself.
+Actions
+    N, S, W, E, stand (``soccer2d.grid`` numbering).
+Reinforcement R(t)
+    +1 when team A scores, -1 when team B scores, 0 otherwise.
+Memberships
+    ``M_H[i, j] = 1`` when the ball passed from agent i to teammate j this
+    step (a bump pass), ``None`` when no pass happened (H unchanged).
+    ``M_H'[i] = 1`` for the ball holder; the others by their closeness to
+    the opponents' goal, ``1 - distance / (width - 1)`` in columns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from soccer2d.grid import GridSoccer, GridSoccerRules
+
+__all__ = ["GridSoccerTeam"]
+
+
+class GridSoccerTeam:
+    """Team A of a grid soccer game, for the HILA cycle (see the module docstring).
+
+    Parameters
+    ----------
+    height, width, team_size : int
+        Board and team size (default 4 x 5, 2 v 2).
+    max_steps : int
+        Steps before a cycle ends without a goal.
+    """
+
+    n_targets = 1
+
+    def __init__(self, height: int = 4, width: int = 5, team_size: int = 2, max_steps: int = 50):
+        if not isinstance(max_steps, int) or max_steps < 1:
+            raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+        self.rules = GridSoccerRules(height, width, team_size)
+        self.game = GridSoccer(1, height, width, team_size)
+        self.k = team_size
+        self.n_agents = team_size
+        n_sq = height * width
+        self.n_local_states = (3 * n_sq * n_sq,) * team_size
+        self.n_actions = (5,) * team_size
+        self.max_steps = max_steps
+        self._rng: np.random.Generator | None = None
+        self._pass: np.ndarray | None = None
+        self._decoded: tuple = (-1, None, -1)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Step (1): a new game with random possession, seeded from ``rng``."""
+        self._rng = rng
+        states, _ = self.game.reset(seed=int(rng.integers(2**63)))
+        self._state = int(states[0])
+        self._t = 0
+        self._pass = None
+
+    def _decode(self) -> tuple[np.ndarray, int]:
+        if self._decoded[0] != self._state:
+            pos, holder = self.rules.decode(np.array([self._state]))
+            self._decoded = (self._state, pos[0], int(holder[0]))
+        return self._decoded[1], self._decoded[2]
+
+    def observe(self) -> np.ndarray:
+        """Each agent's local state (see the module docstring), shape (k,)."""
+        pos, holder = self._decode()
+        W = self.rules.width
+        sq = pos[:, 0] * W + pos[:, 1]
+        obs = np.empty(self.k, dtype=np.int64)
+        for i in range(self.k):
+            mates = [j for j in range(self.k) if j != i] or [i]
+            d = [abs(pos[j] - pos[i]).sum() for j in mates]
+            mate = mates[int(np.argmin(d))]
+            who = 0 if holder == i else (1 if holder < self.k else 2)
+            obs[i] = (sq[i] * self.rules.n_squares + sq[mate]) * 3 + who
+        return obs
+
+    def step(self, joint_action: np.ndarray) -> tuple[float, bool, dict]:
+        """Step (4): team A's actions (k,), team B random; returns (R, done, info)."""
+        a = np.asarray(joint_action, dtype=np.int64)
+        if a.shape != (self.k,):
+            raise ValueError(f"joint_action must have shape ({self.k},), got {a.shape}")
+        _, before = self._decode()
+        opp = self._rng.integers(0, 5, size=self.k)
+        states, rewards, terminated, truncated, info = self.game.step(np.concatenate([a, opp])[None, :])
+        self._t += 1
+        R = float(rewards[0, 0])
+        goal = bool(info["goal"][0])
+        self._state = int(states[0])
+        _, after = self._decode()
+        self._pass = None
+        if not goal and before < self.k and after < self.k and before != after:
+            m = np.zeros((self.k, self.k))
+            m[before, after] = 1.0
+            self._pass = m
+        done = goal or self._t >= self.max_steps
+        return R, done, {"goal": goal, "holder": after}
+
+    def interaction_memberships(self) -> np.ndarray | None:
+        """M_H: 1 on (passer, receiver) after a pass between teammates, else None."""
+        return self._pass
+
+    def target_memberships(self) -> np.ndarray:
+        """M_H': 1 for the holder, else closeness to the opponents' goal, shape (k, 1)."""
+        pos, holder = self._decode()
+        # Team A attacks east (the last column).
+        close = 1.0 - (self.rules.width - 1 - pos[:self.k, 1]) / max(self.rules.width - 1, 1)
+        m = close.astype(np.float64)
+        if holder < self.k:
+            m[holder] = 1.0
+        return m[:, None]
