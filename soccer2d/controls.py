@@ -85,3 +85,33 @@ def as_index(players: np.ndarray) -> np.ndarray | slice:
     if players.size and np.array_equal(players, np.arange(players[0], players[0] + players.size)):
         return slice(int(players[0]), int(players[0]) + players.size)
     return players
+
+
+def validate_controls(c: object, shape: tuple[int, int]) -> Controls:
+    """Check a user-supplied :class:`Controls` of shape ``shape`` (B, N); return it.
+
+    Every field must have its shape and dtype kind, be finite, ``move`` must
+    have norm <= 1 and ``face`` must be a unit vector or zero.
+    """
+    if not isinstance(c, Controls):
+        raise TypeError(f"action_mode='controls' takes a soccer2d.controls.Controls, "
+                        f"got {type(c).__name__}")
+    for name in FIELDS:
+        a = getattr(c, name)
+        vec = name in ("move", "face", "kick_vel")
+        want = shape + ((2,) if vec else ())
+        if not isinstance(a, np.ndarray) or a.shape != want:
+            raise ValueError(f"Controls.{name} must be an array of shape {want}, "
+                             f"got {getattr(a, 'shape', type(a).__name__)}")
+        if vec:
+            if a.dtype.kind != "f" or not np.all(np.isfinite(a)):
+                raise ValueError(f"Controls.{name} must be finite floats")
+        elif a.dtype != np.bool_:
+            raise TypeError(f"Controls.{name} must be a bool array, got dtype {a.dtype}")
+    norm = np.sqrt(c.move[..., 0] ** 2 + c.move[..., 1] ** 2)
+    if np.any(norm > 1.0 + 1e-9):
+        raise ValueError("Controls.move must have norm <= 1 (direction times dash power)")
+    fn = np.sqrt(c.face[..., 0] ** 2 + c.face[..., 1] ** 2)
+    if np.any((fn > 0) & (np.abs(fn - 1.0) > 1e-6)):
+        raise ValueError("Controls.face must be a unit vector, or zero to keep the facing")
+    return c

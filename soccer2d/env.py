@@ -30,11 +30,11 @@ from . import physics, restarts
 from . import rng as rng_mod
 from .actions import commands, grf
 from .config import make_config
-from .controls import Controls, as_index
+from .controls import Controls, as_index, validate_controls
 from .scenarios import SCENARIOS, Scenario, get_scenario, place
 from .state import WorldState
 
-ACTION_MODES = ("grf", "commands", "skills")
+ACTION_MODES = ("grf", "commands", "skills", "controls")
 REWARD_MODES = ("scoring", "scoring,checkpoints")
 N_CHECKPOINTS = 10
 
@@ -62,7 +62,10 @@ class VecEnv:
         Players driven by agents (default: the scenario's). ``()`` = bots only.
     action_mode : {"grf", "commands", "skills"}
         ``grf``: int (B, N) in [0, 19); ``commands``: float (B, N, 3);
-        ``skills``: int (B, N) in [0, n_actions).
+        ``skills``: int (B, N) in [0, n_actions); ``controls``: a
+        :class:`~soccer2d.controls.Controls` of shape (B, N, ...) — any policy
+        that computes low-level intents itself (e.g. a keeper strategy of
+        :mod:`soccer2d.goalkeeping`).
     obs : {"raw", "simple", "minimap", "tabular"}
     rewards : {"scoring", "scoring,checkpoints"}
         Scoring scenarios only: add GRF's checkpoint reward (+0.1 for each
@@ -134,7 +137,8 @@ class VecEnv:
             self.n_actions = np.array([skills.n_skill_actions(self.roster, p) for p in ctrl],
                                       dtype=np.int64)
         else:
-            self.n_actions = grf.N_ACTIONS if action_mode == "grf" else len(commands.COMMAND_NAMES)
+            self.n_actions = {"grf": grf.N_ACTIONS, "commands": len(commands.COMMAND_NAMES),
+                              "controls": 0}[action_mode]
         self._simple = obs_mod.SimpleLayout(self.geo, self.controlled) if obs == "simple" else None
         self.state = WorldState.zeros(self.num_envs, P)
         self._stack: Optional[np.ndarray] = None
@@ -210,6 +214,8 @@ class VecEnv:
             elif self.action_mode == "commands":
                 a = commands.validate(actions, (B, N), s, geo)
                 mine = commands.command_controls(s, geo, self.controlled, a)
+            elif self.action_mode == "controls":
+                mine = validate_controls(actions, (B, N))
             else:
                 a = self._validate_skills(actions)
                 self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)

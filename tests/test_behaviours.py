@@ -15,7 +15,7 @@ from hila.behaviours import (
 )
 
 
-@pytest.mark.parametrize("involves,affects,opponents", itertools.product([False, True], repeat=3))
+@pytest.mark.parametrize("involves,affects,opponents", list(itertools.product([False, True], repeat=3)))
 def test_group_only_when_involves_and_affects(involves, affects, opponents):
     kind = classify_behaviour(involves, affects, opponents)
     if involves and affects:

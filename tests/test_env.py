@@ -208,3 +208,26 @@ def test_bots_only_full_match_scores_goals():
             break
     assert info["done"].all()
     assert info["final_score"].sum() > 0
+
+
+def test_controls_mode_plugs_in_a_keeper_strategy():
+    from soccer2d import goalkeeping
+    from soccer2d.controls import Controls
+    env = soccer2d.make_vec("goalie_drill", 4, seed=0, action_mode="controls")
+    env.reset()
+    keeper = env.controlled
+    for _ in range(5):
+        c = goalkeeping.strategy_controls(env.state, env.geo, keeper,
+                                          np.full((4, 1), goalkeeping.NARROW))
+        env.step(c)
+    # no episode ended in 5 steps, and the keeper came off his line (NARROW comes out)
+    assert np.all(env.state.step == 5)
+    assert np.all(env.state.pos[:, keeper[0], 0] < 51.5 - 0.05)
+    bad = Controls.idle(4, 1)
+    bad.move[:] = [2.0, 0.0]
+    with pytest.raises(ValueError, match="norm"):
+        env.step(bad)
+    with pytest.raises(TypeError, match="Controls"):
+        env.step(np.zeros((4, 1)))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(Controls.idle(4, 2))
