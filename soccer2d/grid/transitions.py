@@ -26,7 +26,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .game import LITTMAN_1994, NO_TEAM, STAND, GridSoccerRules
+from .rules import LITTMAN_1994, NO_TEAM, STAND, GridSoccerRules
 
 #: (row change, col change) of N, S, W, E; rows grow southwards.
 _STEPS = {0: (-1, 0), 1: (1, 0), 2: (0, -1), 3: (0, 1)}
