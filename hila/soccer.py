@@ -53,7 +53,6 @@ from hila.layers import FrozenSkillError, Skill, SkillOptions
 from hila.schedules import Schedule, as_schedule
 from hila.selection import epsilon_greedy
 from soccer2d import observations as obs_mod
-from soccer2d import physics
 from soccer2d.actions import grf
 from soccer2d.physics import Geometry
 from soccer2d.scenarios import skill_drills
@@ -210,43 +209,21 @@ class DrillVecEnv(soccer2d.VecEnv):
             raise ValueError("a drill has one agent, player 0; controlled cannot be changed")
         super().__init__(DRILLS[drill](**(drill_kwargs or {})), num_envs, seed=seed, **kwargs)
         self.drill = drill
-        self.outcome = skill_drills.DRILL_OUTCOMES[drill]
 
     def skill_states(self) -> np.ndarray:
         """:func:`skill_state` of the agent in the current state; shape (B,)."""
         return skill_state(self.state, self.geo, self.controlled)[:, 0]
 
     def step(self, actions: np.ndarray):
-        """Advance every env by one step (see :meth:`soccer2d.VecEnv.step`).
-
-        Rewards are the drill's (float32, (B, 1)); ``terminated`` is the
-        drill's end rule, ``truncated`` the time limit.
-        """
-        # Same sequence as VecEnv.step, with the drill's outcome in place of the
-        # scenario's reward kinds and end flags.
-        if self._needs_reset:
-            raise RuntimeError("call reset() before step()")
-        if not self.autoreset and self._done.any():
-            raise RuntimeError("some episodes have ended and autoreset is off: call reset()")
-        s = self.state
-        c = self._controls(actions)
-        ev = physics.step(s, c, self.geo)
-        reward, terminated = self.outcome(s, ev, self.geo, int(self.controlled[0]))
-        truncated = (s.step >= self.time_limit) & ~terminated
-        done = terminated | truncated
-        obs = self._observe()
-        info = {"score": s.score.copy(), "goal": ev.goal, "caught": ev.caught, "out": ev.out,
-                "done": done}
-        if done.any():
-            info["final_obs"] = obs.copy()
-            info["final_score"] = s.score.copy()
-            info["final_skill_state"] = skill_state(s, self.geo, self.controlled)
-            if self.autoreset:
-                self._place(done)
-                obs = self._observe(reset_mask=done)
-            else:
-                self._done |= done
-        return obs, reward.astype(np.float32)[:, None], terminated, truncated, info
+        """:meth:`soccer2d.VecEnv.step` (the drill's outcome is its scenario's), plus
+        ``info["final_skill_state"]`` (B, 1): :func:`skill_state` before an auto-reset
+        (the current one for envs that did not end)."""
+        obs, reward, terminated, truncated, info = super().step(actions)
+        if info["done"].any():
+            final = skill_state(self.state, self.geo, self.controlled)
+            final[info["done"]] = skill_state(info["final_state"], self.geo, self.controlled)
+            info["final_skill_state"] = final
+        return obs, reward, terminated, truncated, info
 
 
 class DrillTask:

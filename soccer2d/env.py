@@ -249,8 +249,10 @@ class VecEnv:
         rewards : float32 (B, N)
         terminated, truncated : bool (B,)
         info : dict with ``score`` (B, 2), ``goal`` (B,), ``caught`` (B,),
-            ``out`` (B,), ``done`` (B,), ``final_obs`` (B, N, ...) and
-            ``final_score`` (B, 2).
+            ``out`` (B,), ``done`` (B,); when an episode ended also
+            ``final_obs`` (B, N, ...), ``final_score`` (B, 2) and
+            ``final_state`` (the :class:`WorldState` of the ended envs, in
+            the order of ``np.flatnonzero(info["done"])``, before the reset).
         """
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
@@ -260,7 +262,33 @@ class VecEnv:
         c = self._controls(actions)
         prev_owner = s.ball_owner.copy()
         ev = physics.step(s, c, self.geo)
-        rewards = self._rewards(ev, prev_owner)
+        if scen.outcome is not None:
+            r0, terminated = scen.outcome(s, ev, self.geo, int(self.controlled[0]))
+            rewards = np.broadcast_to(np.asarray(r0, dtype=np.float32)[:, None],
+                                      (self.num_envs, self.n_agents)).copy()
+            terminated = np.asarray(terminated, dtype=bool)
+        else:
+            rewards, terminated = self._rewards(ev, prev_owner), self._terminated(ev)
+        if scen.restarts:
+            restarts.apply(s, ev, self.geo)
+        truncated = (s.step >= self.time_limit) & ~terminated
+        done = terminated | truncated
+        obs = self._observe()
+        info = {"score": s.score.copy(), "goal": ev.goal, "caught": ev.caught, "out": ev.out,
+                "done": done}
+        if done.any():
+            info["final_obs"] = obs.copy()
+            info["final_score"] = s.score.copy()
+            info["final_state"] = s.take(np.flatnonzero(done))
+            if self.autoreset:
+                self._place(done)
+                obs = self._observe(reset_mask=done)
+            else:
+                self._done |= done
+        return obs, rewards, terminated, truncated, info
+
+    def _terminated(self, ev: physics.Events) -> np.ndarray:
+        scen = self.scenario
         terminated = np.zeros(self.num_envs, dtype=bool)
         if scen.end_on_goal:
             terminated |= ev.goal >= 0
@@ -273,22 +301,7 @@ class VecEnv:
             won = ev.winner >= 0
             prev_team = np.where(ev.prev_touch >= 0, team[np.maximum(ev.prev_touch, 0)], -1)
             terminated |= won & (prev_team >= 0) & (team[np.maximum(ev.winner, 0)] != prev_team)
-        if scen.restarts:
-            restarts.apply(s, ev, self.geo)
-        truncated = (s.step >= self.time_limit) & ~terminated
-        done = terminated | truncated
-        obs = self._observe()
-        info = {"score": s.score.copy(), "goal": ev.goal, "caught": ev.caught, "out": ev.out,
-                "done": done}
-        if done.any():
-            info["final_obs"] = obs.copy()
-            info["final_score"] = s.score.copy()
-            if self.autoreset:
-                self._place(done)
-                obs = self._observe(reset_mask=done)
-            else:
-                self._done |= done
-        return obs, rewards, terminated, truncated, info
+        return terminated
 
     # --- rewards -----------------------------------------------------------
     def _rewards(self, ev: physics.Events, prev_owner: np.ndarray) -> np.ndarray:

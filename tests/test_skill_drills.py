@@ -88,22 +88,26 @@ def test_positioning_drill_rolls_a_free_ball():
     assert np.abs(s.pos[:, 0, 1]).max() <= 15 and env.time_limit == 80
 
 
-def test_only_the_natively_complete_drill_is_registered():
-    # kicking's rules are the scenario's own (goal / out / time, scoring reward): make_vec
-    # gives the same env; dribbling and positioning need their outcome (DrillVecEnv).
-    assert "kicking_drill" in SCENARIOS
-    assert "dribbling_drill" not in SCENARIOS and "positioning_drill" not in SCENARIOS
-    plain = soccer2d.make_vec("kicking_drill", 64, seed=3, obs="tabular")
-    drill = DrillVecEnv("kicking_drill", 64, seed=3)
+@pytest.mark.parametrize("name, action", [("kicking_drill", SHOT), ("dribbling_drill", 5),
+                                          ("positioning_drill", 0)])
+def test_every_drill_is_registered_and_make_vec_applies_its_outcome(name, action):
+    # the drills hand their outcome to the scenario, so a plain make_vec env and a
+    # DrillVecEnv give the same rewards, ends and observations
+    assert name in SCENARIOS
+    plain = soccer2d.make_vec(name, 64, seed=3, obs="tabular")
+    drill = DrillVecEnv(name, 64, seed=3)
     plain.reset(), drill.reset()
-    for _ in range(60):
-        a = np.full((64, 1), SHOT)
-        o1, r1, t1, u1, _ = plain.step(a)
-        o2, r2, t2, u2, _ = drill.step(a)
+    ended = 0
+    for _ in range(160):
+        a = np.full((64, 1), action)
+        o1, r1, t1, u1, i1 = plain.step(a)
+        o2, r2, t2, u2, i2 = drill.step(a)
         np.testing.assert_array_equal(r1, r2)
         np.testing.assert_array_equal(t1, t2)
         np.testing.assert_array_equal(u1, u2)
         np.testing.assert_array_equal(o1, o2)
+        ended += int((t1 | u1).sum())
+    assert ended > 0
 
 
 # --- outcome rules on hand-made states ---------------------------------------------

@@ -9,7 +9,7 @@ from .base import PlayerSpec, Scenario, place
 from .full_match import full_match
 from .goalie_drill import goalie_drill
 from .passing_drill import passing_drill
-from .skill_drills import kicking_drill
+from .skill_drills import dribbling_drill, kicking_drill, positioning_drill
 
 SCENARIOS: dict[str, Callable[..., Scenario]] = {
     "academy_1_vs_1": academy_1_vs_1,
@@ -18,6 +18,8 @@ SCENARIOS: dict[str, Callable[..., Scenario]] = {
     "goalie_drill": goalie_drill,
     "passing_drill": passing_drill,
     "kicking_drill": kicking_drill,
+    "dribbling_drill": dribbling_drill,
+    "positioning_drill": positioning_drill,
     "full_match": full_match,
 }
 

@@ -30,6 +30,9 @@ class PlayerSpec:
 #: in ``mask`` (B,) at reset, using the uniforms ``u`` (B, K) (K = ``n_random``).
 Randomizer = Callable[[WorldState, np.ndarray, np.ndarray, PitchConfig], None]
 
+#: ``outcome(state, events, geo, agent) -> (reward (B,), terminated (B,))``.
+Outcome = Callable[..., tuple]
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -62,6 +65,11 @@ class Scenario:
         Random placement at reset (see :data:`Randomizer`).
     n_random : int
         Uniforms per env ``randomize`` needs.
+    outcome : callable or None
+        A scenario's own reward and end rule, replacing ``reward`` and the
+        ``end_on_*`` flags: ``outcome(state, events, geo, agent) -> (reward (B,),
+        terminated (B,))`` for the first controlled player ``agent``; every
+        agent gets that reward. The time limit still truncates.
     """
 
     name: str
@@ -78,6 +86,7 @@ class Scenario:
     reward: str = "scoring"
     randomize: Optional[Randomizer] = field(default=None, compare=False)
     n_random: int = 0
+    outcome: Optional[Outcome] = field(default=None, compare=False)
 
     def scaled(self, pitch: PitchConfig) -> "Scenario":
         """The same scenario on another pitch: positions scale with length and width

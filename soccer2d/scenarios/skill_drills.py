@@ -29,13 +29,10 @@ positioning_drill
     direction. *Reward:* +1 when the agent collects the ball, else 0.
     *End:* the collection, the ball out of play, or 80 steps (8 s).
 
-The scenario records the layout, the random placement and the goal / out /
-time rules that :class:`soccer2d.VecEnv` applies itself. The drills' own
-reward and end rules (the success events above) are the pure functions
-:func:`kicking_outcome`, :func:`dribbling_outcome`, :func:`positioning_outcome`
-(:data:`DRILL_OUTCOMES`); a plain :func:`soccer2d.make_vec` env of the
-dribbling or positioning drill does not apply them (its reward is the scoring
-reward), a drill env does (``hila.soccer.DrillVecEnv``).
+Each drill's reward and end rule (the success events above) is a pure
+function, :func:`kicking_outcome`, :func:`dribbling_outcome`,
+:func:`positioning_outcome` (:data:`DRILL_OUTCOMES`), handed to its scenario
+as ``outcome``, so :func:`soccer2d.make_vec` applies it.
 """
 
 from __future__ import annotations
@@ -82,7 +79,7 @@ def kicking_drill(keeper: bool = False) -> Scenario:
 
     return Scenario("kicking_drill", players, controlled=(0,), ball_owner=0,
                     time_limit=KICK_TIME_LIMIT, end_on_catch=keeper,
-                    randomize=randomize, n_random=2)
+                    randomize=randomize, n_random=2, outcome=kicking_outcome)
 
 
 def dribbling_drill(n_defenders: int = 0, start: str = "centre") -> Scenario:
@@ -112,7 +109,7 @@ def dribbling_drill(n_defenders: int = 0, start: str = "centre") -> Scenario:
         n_random = 2
     return Scenario("dribbling_drill", players, controlled=(0,), ball_owner=0,
                     time_limit=DRIBBLE_TIME_LIMIT, end_on_possession_change=True,
-                    randomize=randomize, n_random=n_random)
+                    randomize=randomize, n_random=n_random, outcome=dribbling_outcome)
 
 
 def positioning_drill() -> Scenario:
@@ -134,7 +131,8 @@ def positioning_drill() -> Scenario:
         state.ball_vel[b, 1] = speed * np.sin(heading)
 
     return Scenario("positioning_drill", players, controlled=(0,), ball_owner=-1,
-                    time_limit=POSITION_TIME_LIMIT, randomize=randomize, n_random=6)
+                    time_limit=POSITION_TIME_LIMIT, randomize=randomize, n_random=6,
+                    outcome=positioning_outcome)
 
 
 def in_opponent_box(xy: np.ndarray, geo: Geometry, agent: int) -> np.ndarray:
