@@ -299,8 +299,10 @@ class VecEnv:
         if scen.end_on_possession_change or self.academy_rule:
             team = self.geo.team
             won = ev.winner >= 0
-            prev_team = np.where(ev.prev_touch >= 0, team[np.maximum(ev.prev_touch, 0)], -1)
-            terminated |= won & (prev_team >= 0) & (team[np.maximum(ev.winner, 0)] != prev_team)
+            # Before anyone touched the ball, it belongs to the kick-off team.
+            prev_team = np.where(ev.prev_touch >= 0, team[np.maximum(ev.prev_touch, 0)],
+                                 scen.kickoff_team)
+            terminated |= won & (team[np.maximum(ev.winner, 0)] != prev_team)
         return terminated
 
     # --- rewards -----------------------------------------------------------

@@ -125,3 +125,15 @@ def test_academy_rule_ends_on_possession_change():
         obs, r, te, tr, info = env2.step(np.zeros((16, 1), dtype=int))
         t2 += int(te.sum())
     assert hits > t2
+
+
+def test_academy_rule_free_kickoff_ball_won_by_defence_ends_episode():
+    # 2 v 1 starts with a free ball nobody has touched; it belongs to the attackers
+    env = soccer2d.make_vec("academy_2_vs_1", 1, seed=0, academy_rule=True, autoreset=False)
+    env.reset()
+    cb = env.roster.names.index("CB")
+    s = env.state
+    s.pos[0, cb] = s.ball_pos[0] + [0.3, 0.0]   # the CB stands on the ball
+    s.pos[0, :2] = [[-20.0, 10.0], [-20.0, -10.0]]
+    obs, r, te, tr, info = env.step(np.zeros((1, 2), dtype=int))
+    assert env.state.ball_owner[0] == cb and te[0]

@@ -65,6 +65,9 @@ class Scenario:
         Random placement at reset (see :data:`Randomizer`).
     n_random : int
         Uniforms per env ``randomize`` needs.
+    kickoff_team : int
+        The team the ball belongs to before anyone touches it (for the
+        end on a change of possession), 0 by default.
     outcome : callable or None
         A scenario's own reward and end rule, replacing ``reward`` and the
         ``end_on_*`` flags: ``outcome(state, events, geo, agent) -> (reward (B,),
@@ -87,6 +90,7 @@ class Scenario:
     randomize: Optional[Randomizer] = field(default=None, compare=False)
     n_random: int = 0
     outcome: Optional[Outcome] = field(default=None, compare=False)
+    kickoff_team: int = 0
 
     def scaled(self, pitch: PitchConfig) -> "Scenario":
         """The same scenario on another pitch: positions scale with length and width
