@@ -239,7 +239,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
     -------
     dict with ``R`` (list of int, one per cycle in completion order),
     ``strategy`` (list of int, the strategy of each cycle), ``n_forwards``
-    (per cycle), ``habit_sides`` (K,), ``probs`` (the automaton's final
+    and ``state`` (the automaton state, per cycle), ``habit_sides`` (K,), ``probs`` (the automaton's final
     table, learned only), ``habit_counts`` (the goalie's shot counts (K, 3)).
     """
     policy = cfg["policy"]
@@ -259,7 +259,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
     habit_sides = rng_habit.choice(np.array([-1, 1]), size=K)
     chooser = _Chooser(cfg, rng_policy)
     habits = None
-    R_all, a_all, k_all = [], [], []
+    R_all, a_all, k_all, s_all = [], [], [], []
     for k, n_stage in stages:
         env = soccer2d.make_vec("goalie_drill", n_envs, seed=int(rng_env.integers(2 ** 31)),
                                 n_forwards=k, action_mode="controls", obs="raw",
@@ -300,6 +300,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
                 R_all.append(R)
                 a_all.append(strategy[idx].copy())
                 k_all.append(np.full(idx.size, k))
+                s_all.append(s_cycle[idx].copy())
                 done_cycles += idx.size
                 new = np.flatnonzero(done)
                 s_cycle[new] = learning_states(env.state, cfg["state"], k, gx)[new]
@@ -308,6 +309,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
     return {"R": np.concatenate(R_all).astype(int).tolist(),
             "strategy": np.concatenate(a_all).astype(int).tolist(),
             "n_forwards": np.concatenate(k_all).astype(int).tolist(),
+            "state": np.concatenate(s_all).astype(int).tolist(),
             "habit_sides": habit_sides.astype(int).tolist(),
             "habit_counts": habits.counts.astype(int).tolist(),
             "probs": probs}

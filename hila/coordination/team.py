@@ -32,16 +32,22 @@ from __future__ import annotations
 from typing import Any, Optional, Sequence
 
 import numpy as np
-import soccer2d
-from soccer2d.observations import TABULAR_SIZE
 
+import soccer2d
 from hila.coordination.states import (
     central_state,
     central_state_count,
     check_obs,
     shared_state,
 )
-from hila.learners import JointActionQLearner, SarsaLearner, joint_action_index, joint_action_tuple
+from hila.learners import (
+    JointActionQLearner,
+    SarsaLearner,
+    joint_action_index,
+    joint_action_tuple,
+)
+from hila.learners.batching import distinct_rounds
+from soccer2d.observations import TABULAR_SIZE
 
 __all__ = ["MODES", "Team", "CentralizedTeam", "ConcurrentTeam", "SharedTeam", "team_reward",
            "distinct_rounds"]
@@ -57,35 +63,6 @@ def team_reward(rewards: object, n_players: int) -> np.ndarray:
     if not np.isfinite(r).all():
         raise ValueError("rewards must be finite (no NaN or inf)")
     return r.mean(axis=1)
-
-
-def distinct_rounds(keys: np.ndarray) -> list[np.ndarray]:
-    """Split rows into rounds in which no key repeats; round ``r`` holds each key's ``r``-th row.
-
-    Parameters
-    ----------
-    keys : int array, shape (M,)
-        E.g. ``state * n_actions + action``.
-
-    Returns
-    -------
-    list of int64 arrays
-        Row indices, increasing within a round; as many rounds as the largest key count.
-    """
-    keys = np.asarray(keys, dtype=np.int64)
-    M = keys.shape[0]
-    if M == 0:
-        return []
-    order = np.argsort(keys, kind="stable")
-    sorted_keys = keys[order]
-    first = np.ones(M, dtype=bool)
-    first[1:] = sorted_keys[1:] != sorted_keys[:-1]
-    start = np.maximum.accumulate(np.where(first, np.arange(M), 0))
-    rank = np.empty(M, dtype=np.int64)
-    rank[order] = np.arange(M) - start
-    if rank.max() == 0:
-        return [np.arange(M)]
-    return [np.flatnonzero(rank == k) for k in range(int(rank.max()) + 1)]
 
 
 class Team:
