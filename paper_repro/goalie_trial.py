@@ -11,7 +11,8 @@ A *learning cycle* is one ``goalie_drill`` episode:
     present probabilities ``probs[s]`` and holds it for the whole episode
     (``strategy_controls(..., react=True)``: the positioning is the strategy,
     the reaction to a shot on target is the same for all four). PREDICT
-    aims at ``predicted_y`` of the forward now on the ball
+    aims at ``predicted_y`` of the forward now on the ball (while the ball is
+    free: of the last forward who had it), from the goalie's habit statistics
     (:class:`hila.habits.ShotHabits`, updated after every observed shot).
 (4) ``R = +1`` for a catch, ``-1`` for a goal, ``0`` otherwise (a miss, the
     ball out, the 20 s time limit).
@@ -121,10 +122,11 @@ def apply_habits(c: Controls, state, forwards: np.ndarray, goal_x: float, half_g
     the same speed. Returns bool (B,).
     """
     B = state.n_envs
-    owner = state.ball_owner
-    fw = (owner >= 0) & (owner < forwards.shape[0])
-    rows = np.flatnonzero(fw)
     out = np.zeros(B, dtype=bool)
+    if not c.kick[:, forwards].any():
+        return out
+    owner = state.ball_owner
+    rows = np.flatnonzero((owner >= 0) & (owner < forwards.shape[0]))
     if rows.size == 0:
         return out
     o = owner[rows]
@@ -239,8 +241,9 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
     -------
     dict with ``R`` (list of int, one per cycle in completion order),
     ``strategy`` (list of int, the strategy of each cycle), ``n_forwards``
-    and ``state`` (the automaton state, per cycle), ``habit_sides`` (K,), ``probs`` (the automaton's final
-    table, learned only), ``habit_counts`` (the goalie's shot counts (K, 3)).
+    and ``state`` (the automaton state, per cycle), ``habit_sides`` (K,),
+    ``probs`` (the automaton's final table, learned only; else None),
+    ``habit_counts`` (the goalie's shot counts (K, 3)).
     """
     policy = cfg["policy"]
     if policy not in POLICIES:
@@ -277,13 +280,15 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
         s_cycle = learning_states(env.state, cfg["state"], k, gx)
         strategy = chooser.choose(s_cycle)
         done_cycles = 0
+        pred_table = habits.predict()
+        holder = np.clip(env.state.ball_owner, 0, k - 1)
         while done_cycles < n_stage:
             st = env.state
             bot_controls_into(st, geo, forwards, buf, forwards)
             apply_habits(buf, st, forwards, gx, w, target_y, cfg["habit_strength"], rng_tilt)
-            holder = np.where((st.ball_owner >= 0) & (st.ball_owner < k), st.ball_owner,
-                              np.clip(st.last_touch, 0, k - 1))
-            pred = habits.predict()[holder]
+            on_ball = (st.ball_owner >= 0) & (st.ball_owner < k)
+            holder[on_ball] = st.ball_owner[on_ball]      # else: the last forward on the ball
+            pred = pred_table[holder]
             kc = gk.strategy_controls(st, geo, keeper, strategy[:, None], pred[:, None],
                                       react=bool(cfg["react"]))
             buf.overwrite(slice(k, k + 1), kc)
@@ -293,6 +298,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
             rows, shooter, y = observed_shots(env.state, prev_owner, k, gx, w, done)
             if rows.size:
                 habits.observe(shooter, y)
+                pred_table = habits.predict()
             if done.any():
                 idx = np.flatnonzero(done)[: n_stage - done_cycles]
                 R = goalie_reward(info["caught"][idx], info["goal"][idx])
@@ -303,6 +309,7 @@ def run_stream(cfg: dict[str, Any], seed: int) -> dict[str, Any]:
                 s_all.append(s_cycle[idx].copy())
                 done_cycles += idx.size
                 new = np.flatnonzero(done)
+                holder[new] = np.clip(env.state.ball_owner[new], 0, k - 1)
                 s_cycle[new] = learning_states(env.state, cfg["state"], k, gx)[new]
                 strategy[new] = chooser.choose(s_cycle[new])
     probs = chooser.automaton.probs.tolist() if chooser.automaton is not None else None

@@ -115,8 +115,9 @@ def _check_keys(obj: Any, where: str) -> None:
     if isinstance(obj, dict):
         for k, v in obj.items():
             if not isinstance(k, str):
-                raise TypeError(f"{where}: dict keys must be str (JSON turns {k!r} into a "
-                                f"string), got {type(k).__name__}")
+                shown = repr(k) if len(repr(k)) <= 60 else repr(k)[:57] + "..."
+                raise TypeError(f"{where}: dict keys must be str (JSON would turn {shown} "
+                                f"into a string), got {type(k).__name__}")
             _check_keys(v, f"{where}[{k!r}]")
     elif isinstance(obj, (list, tuple)):
         for i, v in enumerate(obj):
@@ -302,7 +303,7 @@ def _execute(fn: Callable[[dict, int], dict], run: Run,
     t0 = time.perf_counter()
     try:
         result = fn(run.config, run.seed)
-    except Exception:
+    except Exception:  # noqa: BLE001 - any failure of a run is reported with its run
         raise RunError(f"{run.experiment} run {run.key} (seed {run.seed}, config "
                        f"{canonical_json(run.config)}) raised:\n{traceback.format_exc()}"
                        ) from None

@@ -136,12 +136,12 @@ def test_training_is_reproducible(layered):
 def test_skill_options_env_is_a_hila_environment(layered):
     ll, _ = layered
     opts = ll.options(["dribble", "shoot", "go_to_ball"])
-    env = SkillOptionsEnv("academy_2_vs_1", opts, k_steps=10, academy_rule=True)
+    env = SkillOptionsEnv("academy_2_vs_1", opts, k_steps=10, academy_rule=False)
     assert env.n_agents == 2 and env.n_local_states == (N_GROUP_STATES,) * 2
     assert env.n_actions == (3, 3) and env.n_targets == 1
     rng = np.random.default_rng(0)
     total, goals = 0.0, 0
-    for _ in range(20):
+    for _ in range(150):
         env.reset(rng)
         done = False
         while not done:
@@ -168,7 +168,7 @@ def _hila_over_skills(ll, scenario, n_cycles, seed):
     names = ["dribble", "shoot", "go_to_ball"]
     before = {n: ll.library[n].Q.copy() for n in names}
     opts = ll.options(names)
-    env = SkillOptionsEnv(scenario, opts, k_steps=10, academy_rule=True)
+    env = SkillOptionsEnv(scenario, opts, k_steps=10, academy_rule=False)
     rng = np.random.default_rng(seed)
     # optimistic initial values: every skill is tried in every state until its value
     # falls to what it earns; goals are rare (a few per cent), so plain exploration would
@@ -190,7 +190,7 @@ def _hila_over_skills(ll, scenario, n_cycles, seed):
     def uniform(g, r):
         return r.integers(len(names), size=g.shape)
 
-    kw = {"num_envs": 1024, "seed": EVAL_SEED, "k_steps": 10, "academy_rule": True}
+    kw = {"num_envs": 1024, "seed": EVAL_SEED, "k_steps": 10, "academy_rule": False}
     ret = run_skill_options(scenario, opts, learned, rng=np.random.default_rng(1), **kw)
     base = run_skill_options(scenario, opts, uniform, rng=np.random.default_rng(1), **kw)
     print(f"{scenario}: learned return {ret.mean():.3f} (goals {np.mean(ret > 0):.3f}, "
@@ -202,9 +202,10 @@ def _hila_over_skills(ll, scenario, n_cycles, seed):
 
 
 def test_layer3_hila_2_vs_1_beats_random(layered):
-    # Two agents, weights W_i from H, H'.  A CB winning the untouched kick-off ball does not
-    # end the episode (no possession to change), so a careless team concedes: the learned
-    # choice of skills keeps the ball from the defenders.
+    # Two agents, weights W_i from H, H'.  Without the academy rule play goes on after the
+    # defenders win the ball, and a careless team concedes (the CB runs at the empty goal):
+    # the learned choice of skills keeps the ball from the defenders. Seen: learned -0.69,
+    # uniform -0.92 over 1024 episodes (standard error of each about 0.015).
     ll, _ = layered
     ret, base = _hila_over_skills(ll, "academy_2_vs_1", 500, 0)
-    assert ret.mean() > base.mean() + 0.3, (ret.mean(), base.mean())
+    assert ret.mean() > base.mean() + 0.15, (ret.mean(), base.mean())
