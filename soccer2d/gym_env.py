@@ -190,6 +190,25 @@ def step_info(info: dict, i: int = 0) -> dict[str, Any]:
 
 # --- the env -----------------------------------------------------------------------------
 
+def single_vec_env(who: str, scenario: str, render_mode: Optional[str], config: dict) -> VecEnv:
+    """The one-env :class:`VecEnv` (no autoreset) behind a Gymnasium or PettingZoo env.
+
+    ``seed``, ``num_envs`` and ``autoreset`` are refused (``TypeError``): the
+    env is seeded by ``reset(seed=...)``; ``render_mode`` must be None or one of
+    :data:`RENDER_MODES`; at least one player must be controlled.
+    """
+    for key in ("seed", "num_envs", "autoreset"):
+        if key in config:
+            raise TypeError(f"{who} does not take {key!r}: it is one env without "
+                            f"autoreset, seeded by reset(seed=...)")
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, got {render_mode!r}")
+    vec = VecEnv(scenario, 1, autoreset=False, **config)
+    if vec.n_agents == 0:
+        raise ValueError(f"{who} needs at least one controlled player, got controlled=()")
+    return vec
+
+
 class Soccer2DEnv(gymnasium.Env):
     """One soccer2d env with Gymnasium's API.
 
@@ -265,16 +284,7 @@ class Soccer2DEnv(gymnasium.Env):
 
     def __init__(self, scenario: str = "academy_3_vs_1", render_mode: Optional[str] = None,
                  **config: Any):
-        for key in ("seed", "num_envs", "autoreset"):
-            if key in config:
-                raise TypeError(f"Soccer2DEnv does not take {key!r}: it is one env without "
-                                f"autoreset, seeded by reset(seed=...)")
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, got {render_mode!r}")
-        self.vec = VecEnv(scenario, 1, autoreset=False, **config)
-        vec = self.vec
-        if vec.n_agents == 0:
-            raise ValueError("Soccer2DEnv needs at least one controlled player, got controlled=()")
+        self.vec = vec = single_vec_env("Soccer2DEnv", scenario, render_mode, config)
         if np.unique(vec.agent_team).size > 1:
             raise ValueError("Soccer2DEnv controls players of one team (one reward); players "
                              f"{vec.controlled.tolist()} are on both: use soccer2d.parallel_env")

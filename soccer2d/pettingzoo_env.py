@@ -16,7 +16,7 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
 from .env import VecEnv
-from .gym_env import (RENDER_MODES, agent_action_space, agent_observation_space, check_box,
+from .gym_env import (RENDER_MODES, single_vec_env, agent_action_space, agent_observation_space, check_box,
                       check_discrete, decode_commands, n_actions_per_agent, raw_bounds, seed_vec,
                       step_info)
 from .observations import raw as raw_state
@@ -58,16 +58,7 @@ class Soccer2DParallelEnv(ParallelEnv):
 
     def __init__(self, scenario: str = "academy_3_vs_1", render_mode: Optional[str] = None,
                  **config: Any):
-        for key in ("seed", "num_envs", "autoreset"):
-            if key in config:
-                raise TypeError(f"parallel_env does not take {key!r}: it is one env without "
-                                f"autoreset, seeded by reset(seed=...)")
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, got {render_mode!r}")
-        self.vec = VecEnv(scenario, 1, autoreset=False, **config)
-        vec = self.vec
-        if vec.n_agents == 0:
-            raise ValueError("parallel_env needs at least one controlled player, got controlled=()")
+        self.vec = vec = single_vec_env("parallel_env", scenario, render_mode, config)
         self.render_mode = render_mode
         self.possible_agents = agent_names(vec)
         self.agents: list[str] = []
