@@ -1,7 +1,7 @@
 """Passing (HILA paper, section 4.1): pass-success rate against learning time.
 
-Three lines, each over ``seeds`` seeds, on the passing drill of
-:mod:`paper_repro.passing_env` (one learning cycle = one pass attempt):
+Five lines. Three, each over ``seeds`` seeds, on the 4 v 2 passing drill of
+:mod:`paper_repro.passing_env` (one learning cycle = one pass attempt; E(t) = 6 players):
 
 ``hila``
     The four attackers learn with the 8-step HILA cycle (:class:`hila.cycle.HilaCycle`,
@@ -14,6 +14,17 @@ Three lines, each over ``seeds`` seeds, on the passing drill of
     (:func:`soccer2d.bots.bot_controls`), cycles cut the same way
     (:func:`paper_repro.passing_env.bot_pass_cycles`).
 
+Two, each over ``match_seeds`` seeds of ``match_n_cycles`` cycles, inside the full 11 v 11
+match (:class:`paper_repro.passing_env.MatchPassingTeam`): E(t) is the raw state of the 22
+players and the ball (the paper's "positions and velocities of the 22 players and the
+ball"); the agents of a cycle are team 0's holder and his three nearest outfield teammates,
+the bots play everyone else:
+
+``hila_match``
+    As ``hila``, in the match.
+``equal_match``
+    As ``equal``, in the match.
+
 The learner of each agent is a table of L_R-I learning automata (``learner="automaton"``,
 "adjusting the decision-making probability with feedback", section 3.2) or Q-learning
 (``learner="q"``, :func:`hila.cycle.make_q_agents`). The measure is the *pass-success
@@ -24,7 +35,11 @@ the pass accuracy (completed / played passes) and the share of refused requests.
 Config fields (``PROFILES[...]``; one run = one method and seed)
 -----------------------------------------------------------------
 n_cycles : int
-    Learning cycles (pass attempts) per run.
+    Learning cycles (pass attempts) per run of a drill line.
+match_n_cycles, match_seeds : int
+    The same for the match lines (``match_n_cycles`` a multiple of ``block``).
+match_length_steps : int
+    Steps (0.1 s) of one match before a new one starts.
 block : int
     Cycles per point of the curve.
 seeds : int
@@ -56,20 +71,24 @@ import numpy as np
 from hila.cycle import HilaCycle, make_q_agents
 from hila.learners import LearningAutomaton
 from hila.mas import Agent
-from paper_repro.passing_env import PassingDrillTeam, bot_pass_cycles
+from paper_repro.passing_env import MatchPassingTeam, PassingDrillTeam, bot_pass_cycles
 
 NAME = "passing"
-METHODS = ("hila", "equal", "bots")
+METHODS = ("hila", "equal", "bots", "hila_match", "equal_match")
+MATCH_METHODS = ("hila_match", "equal_match")
 LEARNERS = ("automaton", "q")
 
 _COMMON = {"learner": "automaton", "reward_rate": 0.3, "alpha": 0.1, "epsilon": 0.1,
            "gamma": 0.9, "n_levels": 3, "eta": 0.1, "eta_prime": 1.0, "decision_steps": 5,
-           "max_decisions": 10, "max_flight": 30, "methods": list(METHODS)}
+           "max_decisions": 10, "max_flight": 30, "match_length_steps": 3000,
+           "methods": list(METHODS)}
 
-#: The profiles: ``quick`` (<= ~40 s on 2 cores) and ``default`` (<= ~5 min).
+#: The profiles: ``quick`` (<= ~45 s on 2 cores) and ``default`` (<= ~6 min).
 PROFILES: dict[str, dict] = {
-    "quick": {**_COMMON, "n_cycles": 600, "block": 100, "seeds": 5},
-    "default": {**_COMMON, "n_cycles": 4000, "block": 250, "seeds": 6},
+    "quick": {**_COMMON, "n_cycles": 600, "block": 100, "seeds": 5,
+              "match_n_cycles": 300, "match_seeds": 3},
+    "default": {**_COMMON, "n_cycles": 4000, "block": 250, "seeds": 6,
+                "match_n_cycles": 2000, "match_seeds": 4},
 }
 
 #: The run's own fields (the rest of a profile is the sweep's).
@@ -87,12 +106,19 @@ def runs(profile: dict) -> list:
     for method in profile["methods"]:
         config = {k: profile[k] for k in _RUN_KEYS if k != "method"}
         config["method"] = method
-        out += [Run(NAME, config, seed) for seed in range(int(profile["seeds"]))]
+        seeds = profile["seeds"]
+        if method in MATCH_METHODS:
+            config["n_cycles"], seeds = profile["match_n_cycles"], profile["match_seeds"]
+            config["match_length_steps"] = profile["match_length_steps"]
+        out += [Run(NAME, config, seed) for seed in range(int(seeds))]
     return out
 
 
 def _check_profile(profile: dict) -> None:
-    missing = [k for k in _RUN_KEYS + ("seeds", "methods") if k != "method" and k not in profile]
+    keys = _RUN_KEYS + ("seeds", "methods")
+    if any(m in MATCH_METHODS for m in profile.get("methods", ())):
+        keys += ("match_n_cycles", "match_seeds", "match_length_steps")
+    missing = [k for k in keys if k != "method" and k not in profile]
     if missing:
         raise KeyError(f"the passing profile lacks {missing}; see paper_repro.passing.PROFILES")
     bad = [m for m in profile["methods"] if m not in METHODS]
@@ -143,10 +169,16 @@ def run_one(config: dict, seed: int) -> dict:
         outcomes = bot_pass_cycles(n_cycles, rng, **env_kw)
         kicked[:] = [o in ("completed", "failed") for o in outcomes]
     else:
-        env = PassingDrillTeam(**env_kw)
+        if method in MATCH_METHODS:
+            if "match_length_steps" not in config:
+                raise KeyError(f"method {method!r} needs config['match_length_steps']")
+            env = MatchPassingTeam(length_steps=int(config["match_length_steps"]), **env_kw)
+        else:
+            env = PassingDrillTeam(**env_kw)
         agents = _agents(env, config, rng)
         driver = HilaCycle(env, agents, eta=config["eta"], eta_prime=config["eta_prime"],
-                           n_levels=int(config["n_levels"]), weighting=method,
+                           n_levels=int(config["n_levels"]),
+                           weighting=method.removesuffix("_match"),
                            gamma=config["gamma"], max_steps=int(config["max_decisions"]))
         outcomes = []
         w_roles = np.zeros(3)
@@ -157,7 +189,7 @@ def run_one(config: dict, seed: int) -> dict:
             outcomes.append(info["outcome"])
             kicked[c] = sum(bool(i["kicked"]) for i in rec.infos)
             refused[c] = sum(i["negotiation"] == "refused" for i in rec.infos)
-            if info["outcome"] == "completed":
+            if info["outcome"] == "completed" and info["receiver"] >= 0:
                 W = rec.W[-1]
                 h, r = info["holder"], info["receiver"]
                 others = [j for j in range(env.n_agents) if j not in (h, r)]
@@ -186,10 +218,11 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
     """Write ``passing_success.png`` and ``passing_success.csv``; return the summary.
 
     The figure: the pass-success rate per block of cycles against the cycles, the median
-    over seeds with the inter-quartile band, one line per method. The CSV has one row per
-    (method, block): ``method, cycles, median, q25, q75, n_seeds``. The summary holds each
-    method's final rate (median over seeds of the last block, and of the last quarter of
-    the blocks) and its first block's rate.
+    over seeds with the inter-quartile band, one line per method; the drill lines (6-player
+    state) on the left panel, the match lines (22-player state) on the right. The CSV has
+    one row per (method, block): ``method, cycles, median, q25, q75, n_seeds``. The summary
+    holds each method's final rate (median over seeds of the last block, and of the last
+    quarter of the blocks) and its first block's rate.
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -203,16 +236,20 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
     rows, summary = [], {"methods": {}, "profile": {k: profile.get(k) for k in
                                                      ("n_cycles", "block", "seeds", "learner",
                                                       "reward_rate", "n_levels")}}
+    summary["profile"].update({k: profile.get(k) for k in ("match_n_cycles", "match_seeds")})
     summary["profile"]["timeout_s"] = round(0.1 * profile["decision_steps"]
                                             * profile["max_decisions"], 3)
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    colours = {"hila": "tab:blue", "equal": "tab:orange", "bots": "tab:green"}
+    fig, (ax_drill, ax_match) = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    colours = {"hila": "tab:blue", "equal": "tab:orange", "bots": "tab:green",
+               "hila_match": "tab:blue", "equal_match": "tab:orange"}
     labels = {"hila": "HILA (weights from H, H')", "equal": "equal weights (no H, H')",
-              "bots": "bots' own passing"}
+              "bots": "bots' own passing", "hila_match": "HILA, 11 v 11 match",
+              "equal_match": "equal weights, 11 v 11 match"}
     for method in METHODS:
         rs = by_method.get(method)
         if not rs:
             continue
+        ax = ax_match if method in MATCH_METHODS else ax_drill
         block = rs[0]["block"]
         S = np.array([r["success"] for r in rs], dtype=np.float64)       # (seeds, blocks)
         med, lo, hi = _band(S)
@@ -241,11 +278,15 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
             m["weights_at_pass_holder_receiver_others"] = np.median(
                 np.array([r["weights_at_pass"] for r in rs]), axis=0).round(4).tolist()
         summary["methods"][method] = m
-    ax.set_xlabel("learning cycles (pass attempts)")
-    ax.set_ylabel(f"pass-success rate per {rows[0][1] if rows else ''} cycles")
-    ax.set_ylim(0, 1)
-    ax.set_title("Passing drill (4 v 2): median over seeds, band = 25-75%")
-    ax.legend(loc="lower right", fontsize=8)
+    ax_drill.set_ylabel(f"pass-success rate per {rows[0][1] if rows else ''} cycles")
+    ax_drill.set_ylim(0, 1)
+    ax_drill.set_title("Passing drill (4 v 2, 6-player state)", fontsize=10)
+    ax_match.set_title("11 v 11 match (22-player state)", fontsize=10)
+    for ax in (ax_drill, ax_match):
+        ax.set_xlabel("learning cycles (pass attempts)")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle("Pass-success rate: median over seeds, band = 25-75%", fontsize=11)
     fig.tight_layout()
     fig.savefig(out_dir / "passing_success.png", dpi=120)
     plt.close(fig)
@@ -293,14 +334,28 @@ def report_section(summary: dict) -> str:
                    f"levels). Pass accuracy = completed / played passes (it leaves out the "
                    f"cycles without a pass; the bots pass only when pressed). Figure "
                    f"`{summary.get('figure')}`, data `{summary.get('csv')}`.")]
-    h, e = ms.get("hila"), ms.get("equal")
-    if h and e:
-        diff = h["final_quarter"] - e["final_quarter"]
-        lines += ["", f"HILA minus equal weights over the last quarter: {diff:+.3f}."]
-        w = h.get("weights_at_pass_holder_receiver_others")
-        if w:
+    if any(m in ms for m in MATCH_METHODS):
+        lines += ["", (f"The lines `hila_match` and `equal_match` use the 22-player state: the "
+                       f"same learners inside the full 11 v 11 match, E(t) = the positions and "
+                       f"velocities of the 22 players and the ball (92 values). The agents of a "
+                       f"cycle are team 0's outfield player on the ball and his 3 nearest "
+                       f"outfield teammates; the bots play everyone else (team 1, team 0's "
+                       f"other players); {p.get('match_n_cycles')} cycles per run, "
+                       f"{p.get('match_seeds')} seeds. The other lines use the 4 v 2 drill "
+                       f"(6-player state).")]
+    for a, b in (("hila", "equal"), ("hila_match", "equal_match")):
+        h, e = ms.get(a), ms.get(b)
+        if h and e:
+            diff = h["final_quarter"] - e["final_quarter"]
+            where = "in the match" if a in MATCH_METHODS else "in the drill"
+            lines += ["", f"HILA minus equal weights {where}, last quarter: {diff:+.3f}."]
+    for a, b in (("hila", "equal"), ("hila_match", "equal_match")):
+        h = ms.get(a)
+        w = h.get("weights_at_pass_holder_receiver_others") if h else None
+        if w and ms.get(b):
             holds = w[0] > w[2] and w[1] > w[2]
-            lines += ["", (f"Weights claim: at completed passes the holder's mean W is "
+            where = "in the match" if a in MATCH_METHODS else "in the drill"
+            lines += ["", (f"Weights claim {where}: at completed passes the holder's mean W is "
                            f"{w[0]:.3f} and the receiver's {w[1]:.3f} against {w[2]:.3f} for "
                            f"each other agent ({'holds' if holds else 'does not hold'} "
                            f"on average; equal weights would be 0.250).")]

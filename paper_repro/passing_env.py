@@ -9,6 +9,10 @@ Description
     anything else (interception, the ball out, the drill's 30 s) restarts the drill at a
     new random placement in the next :meth:`PassingDrillTeam.reset` (HILA step 1, "set the
     external environment state E(t) randomly").
+The 11 v 11 match
+    :class:`MatchPassingTeam` runs the same adapter inside ``full_match``: E(t) is the
+    22-player + ball state, the agents of a cycle are team 0's holder and his three
+    nearest outfield teammates, the bots play everyone else (see its docstring).
 Observation
     E(t) is the drill's ``obs="raw"`` vector: the positions and velocities of every player
     and the ball (the paper's 22-player state, here 6 players). Each agent's local state is a
@@ -64,7 +68,9 @@ from hila.negotiation import (
     negotiate_pass,
 )
 from soccer2d import skills
+from soccer2d.bots import bot_controls
 from soccer2d.scenarios.base import Scenario
+from soccer2d.scenarios.full_match import full_match
 from soccer2d.scenarios.passing_drill import passing_drill
 
 __all__ = [
@@ -74,6 +80,7 @@ __all__ = [
     "N_LOCAL_STATES",
     "OUTCOMES",
     "SUPPORT_ACTIONS",
+    "MatchPassingTeam",
     "PassingDrillTeam",
     "bot_pass_cycles",
     "lane_clearance",
@@ -138,20 +145,24 @@ def random_passing_drill() -> Scenario:
 
 # ----------------------------------------------------------------------------- geometry
 
-def split_raw(raw: np.ndarray, n_players: int = N_PLAYERS):
+def split_raw(raw: np.ndarray, n_players: int | None = None):
     """Split one ``obs="raw"`` vector into positions, velocities, ball position, ball velocity.
 
     Parameters
     ----------
     raw : numpy.ndarray, shape (4 P + 4,)
-    n_players : int
-        ``P``.
+    n_players : int, optional
+        ``P`` (default: from the length of ``raw``, ``(len - 4) / 4``).
 
     Returns
     -------
     pos (P, 2), vel (P, 2), ball_pos (2,), ball_vel (2,) : numpy.ndarray
     """
     r = np.asarray(raw, dtype=np.float64)
+    if n_players is None:
+        if r.ndim != 1 or r.size < 8 or (r.size - 4) % 4:
+            raise ValueError(f"raw must be a vector of length 4 P + 4, got shape {r.shape}")
+        n_players = (r.size - 4) // 4
     if r.shape != (4 * n_players + 4,):
         raise ValueError(f"raw must have shape ({4 * n_players + 4},) for {n_players} players, "
                          f"got {r.shape}")
@@ -160,9 +171,30 @@ def split_raw(raw: np.ndarray, n_players: int = N_PLAYERS):
             r[4 * P + 2:])
 
 
-def openness(pos: np.ndarray) -> np.ndarray:
-    """Each attacker's distance to his nearest defender, shape (4,) (``pos``: (6, 2))."""
-    d = np.linalg.norm(pos[:N_ATTACKERS, None, :] - pos[None, N_ATTACKERS:N_PLAYERS, :], axis=-1)
+DRILL_AGENTS = np.arange(N_ATTACKERS, dtype=np.int64)
+DRILL_DEFENDERS = np.arange(N_ATTACKERS, N_PLAYERS, dtype=np.int64)
+
+
+def _roles(agents, defenders) -> tuple[np.ndarray, np.ndarray]:
+    """The agents' and the defenders' player indices (default: the drill's 0-3 and 4-5)."""
+    a = DRILL_AGENTS if agents is None else np.asarray(agents, dtype=np.int64)
+    d = DRILL_DEFENDERS if defenders is None else np.asarray(defenders, dtype=np.int64)
+    if a.shape != (N_ATTACKERS,):
+        raise ValueError(f"agents must be {N_ATTACKERS} player indices, got shape {a.shape}")
+    if d.ndim != 1 or d.size < 1:
+        raise ValueError(f"defenders must be a non-empty vector of player indices, got {d.shape}")
+    return a, d
+
+
+def openness(pos: np.ndarray, agents: np.ndarray | None = None,
+             defenders: np.ndarray | None = None) -> np.ndarray:
+    """Each agent's distance to his nearest defender, shape (4,).
+
+    ``pos``: (P, 2); ``agents`` (4,) and ``defenders`` (D,): player indices (default: the
+    drill's attackers 0-3 and defenders 4-5).
+    """
+    a, dfn = _roles(agents, defenders)
+    d = np.linalg.norm(pos[a, None, :] - pos[None, dfn, :], axis=-1)
     return d.min(axis=1)
 
 
@@ -196,26 +228,30 @@ def _mates(i: int) -> list[int]:
 
 
 def local_states(raw: np.ndarray, holder: int, mark_distance: float = 3.0,
-                 lane_clear: float = 2.0) -> np.ndarray:
-    """Each attacker's local state (see the module docstring), shape (4,), int64.
+                 lane_clear: float = 2.0, agents: np.ndarray | None = None,
+                 defenders: np.ndarray | None = None) -> np.ndarray:
+    """Each agent's local state (see the module docstring), shape (4,), int64.
 
     Parameters
     ----------
-    raw : numpy.ndarray, shape (28,)
-        The drill's ``obs="raw"`` vector.
+    raw : numpy.ndarray, shape (4 P + 4,)
+        The ``obs="raw"`` vector (P = 6 in the drill, 22 in the match).
     holder : int
-        The attacker on the ball (0-3), or -1 (then every agent is off the ball).
+        The agent on the ball (0-3, an index into ``agents``), or -1 (then every agent is
+        off the ball).
     mark_distance, lane_clear : float
         The thresholds of "free" and "clear lane" (m).
+    agents, defenders : numpy.ndarray, optional
+        Player indices (4,) of the agents and (D,) of the opponents (default: the drill's).
     """
     if not isinstance(holder, (int, np.integer)) or not -1 <= holder < N_ATTACKERS:
         raise ValueError(f"holder must be an attacker index in [0, {N_ATTACKERS}) or -1, "
                          f"got {holder!r}")
+    ag, dfn = _roles(agents, defenders)
     pos, _, ball, _ = split_raw(raw)
-    defenders = pos[N_ATTACKERS:N_PLAYERS]
-    open_ = openness(pos)
-    lane = lane_clearance(ball, pos[:N_ATTACKERS], defenders) >= lane_clear
-    dist = np.linalg.norm(pos[:N_ATTACKERS] - ball, axis=1)
+    open_ = openness(pos, ag, dfn)
+    lane = lane_clearance(ball, pos[ag], pos[dfn]) >= lane_clear
+    dist = np.linalg.norm(pos[ag] - ball, axis=1)
     out = N_HOLDER_STATES + (_band(open_, PRESSURE_EDGES) * 2 + lane) * 3 \
         + _band(dist, BALL_DIST_EDGES)
     if holder >= 0:
@@ -227,26 +263,35 @@ def local_states(raw: np.ndarray, holder: int, mark_distance: float = 3.0,
 
 
 def pass_terms(raw: np.ndarray, receiver: int, mark_distance: float = 3.0,
-               lane_clear: float = 2.0) -> dict[str, bool]:
+               lane_clear: float = 2.0, agents: np.ndarray | None = None,
+               defenders: np.ndarray | None = None) -> dict[str, bool]:
     """The receiver's negotiation terms: ``receiver_free`` and ``lane_open``.
 
-    ``receiver_free``: his nearest defender is farther than ``mark_distance``;
-    ``lane_open``: no defender within ``lane_clear`` of the ball's line to him.
+    ``receiver``: an index into ``agents`` (0-3); ``agents``, ``defenders``: as in
+    :func:`local_states`. ``receiver_free``: his nearest defender is farther than
+    ``mark_distance``; ``lane_open``: no defender within ``lane_clear`` of the ball's line
+    to him.
     """
+    ag, dfn = _roles(agents, defenders)
     pos, _, ball, _ = split_raw(raw)
-    free = bool(openness(pos)[receiver] > mark_distance)
-    lane = bool(lane_clearance(ball, pos[receiver:receiver + 1],
-                               pos[N_ATTACKERS:N_PLAYERS])[0] >= lane_clear)
+    free = bool(openness(pos, ag, dfn)[receiver] > mark_distance)
+    lane = bool(lane_clearance(ball, pos[ag[receiver]][None], pos[dfn])[0] >= lane_clear)
     return {"receiver_free": free, "lane_open": lane}
 
 
 def target_memberships(raw: np.ndarray, holder: int, mark_distance: float = 3.0,
-                       lane_clear: float = 2.0) -> np.ndarray:
-    """``M_H'`` (4, 1): 1 on the ball, else ``min(near_ball, free, lane)`` (module docstring)."""
+                       lane_clear: float = 2.0, agents: np.ndarray | None = None,
+                       defenders: np.ndarray | None = None) -> np.ndarray:
+    """``M_H'`` (4, 1): 1 on the ball, else ``min(near_ball, free, lane)`` (module docstring).
+
+    ``holder`` (an index into ``agents``, or -1), ``agents``, ``defenders``: as in
+    :func:`local_states`.
+    """
+    ag, dfn = _roles(agents, defenders)
     pos, _, ball, _ = split_raw(raw)
-    att, defenders = pos[:N_ATTACKERS], pos[N_ATTACKERS:N_PLAYERS]
+    att, defenders = pos[ag], pos[dfn]
     near_ball = closeness_membership(np.linalg.norm(att - ball, axis=1), 5.0, 35.0)
-    free = 1.0 - closeness_membership(openness(pos), 0.0, 2.0 * mark_distance)
+    free = 1.0 - closeness_membership(openness(pos, ag, dfn), 0.0, 2.0 * mark_distance)
     lane = 1.0 - closeness_membership(lane_clearance(ball, att, defenders), 0.0,
                                       2.0 * lane_clear)
     m = np.minimum(np.minimum(near_ball, free), lane)
@@ -289,10 +334,8 @@ class PassingDrillTeam:
     def __init__(self, *, decision_steps: int = 5, max_decisions: int = 10, max_flight: int = 30,
                  mark_distance: float = 3.0, lane_clear: float = 2.0,
                  negotiation: bool = True, bots: bool = False, noise: bool = True) -> None:
-        for name, v in (("decision_steps", decision_steps), ("max_decisions", max_decisions),
-                        ("max_flight", max_flight)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+        _check_counts(decision_steps=decision_steps, max_decisions=max_decisions,
+                      max_flight=max_flight)
         for name, v in (("mark_distance", mark_distance), ("lane_clear", lane_clear)):
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0 (m), got {v!r}")
@@ -300,11 +343,12 @@ class PassingDrillTeam:
         self.max_flight = int(max_flight)
         self.mark_distance, self.lane_clear = float(mark_distance), float(lane_clear)
         self.negotiation = bool(negotiation)
-        self.vec = soccer2d.make_vec(random_passing_drill(), 1, action_mode="skills",
-                                     obs="raw", autoreset=False,
-                                     controlled=() if bots else None, noise=bool(noise))
+        self.vec = self._make_vec(bots=bool(bots), noise=bool(noise))
         self.geo = self.vec.geo
         self.players = np.arange(N_ATTACKERS, dtype=np.int64)
+        self.agents = DRILL_AGENTS.copy()          # the agents' player indices (4,)
+        self.defenders = DRILL_DEFENDERS.copy()    # the opponents' player indices (D,)
+        self.n_team = N_ATTACKERS                  # team 0 = players [0, n_team)
         self.negotiators = [Negotiator(float(decision_steps), keep_log=False)
                             for _ in range(N_ATTACKERS)]
         self._restart = True
@@ -313,33 +357,54 @@ class PassingDrillTeam:
         self._M_Hp: np.ndarray | None = None
         self.last_outcome = "running"
 
+    def _make_vec(self, *, bots: bool, noise: bool):
+        return soccer2d.make_vec(random_passing_drill(), 1, action_mode="skills", obs="raw",
+                                 autoreset=False, controlled=() if bots else None, noise=noise)
+
+    def _env_action(self, agent_skills: np.ndarray) -> np.ndarray:
+        """The env's action for one step from the agents' skills (1, 4)."""
+        return agent_skills
+
     # --- HilaEnvironment ----------------------------------------------------
     def reset(self, rng: np.random.Generator) -> None:
         """Start a cycle: a new random drill if the last cycle lost the ball, else go on."""
         if not isinstance(rng, np.random.Generator):
             raise TypeError("rng must be a numpy.random.Generator")
-        if self._restart:
+        fresh = self._restart
+        if fresh:
             self.vec.reset(seed=int(rng.integers(0, 2 ** 62)))
+            self._restart = False
+        self._new_cycle(fresh_negotiators=fresh)
+
+    def _new_cycle(self, fresh_negotiators: bool) -> None:
+        """Cycle bookkeeping: no decisions, no memberships yet; new negotiators if asked."""
+        if fresh_negotiators:
             self.negotiators = [Negotiator(float(self.decision_steps), keep_log=False)
                                 for _ in range(N_ATTACKERS)]
-            self._restart = False
         self._decisions = 0
         self._M_H, self._M_Hp = None, None
 
     def raw(self) -> np.ndarray:
-        """E(t): the raw state vector (28,) (positions and velocities of players and ball)."""
+        """E(t): the raw state vector (4 P + 4,): positions and velocities of players and ball.
+
+        P = 6 in the drill (28 values), 22 in the match (92 values).
+        """
         s = self.vec.state
         return np.concatenate([s.pos[0].ravel(), s.vel[0].ravel(), s.ball_pos[0],
                                s.ball_vel[0]])
 
     def holder(self) -> int:
-        """The attacker on the ball, -1 if none."""
-        o = int(self.vec.state.ball_owner[0])
-        return o if 0 <= o < N_ATTACKERS else -1
+        """The agent (index into ``agents``) on the ball, -1 if none."""
+        hit = np.nonzero(self.agents == int(self.vec.state.ball_owner[0]))[0]
+        return int(hit[0]) if hit.size else -1
+
+    def _geo_kw(self) -> dict:
+        return {"mark_distance": self.mark_distance, "lane_clear": self.lane_clear,
+                "agents": self.agents, "defenders": self.defenders}
 
     def observe(self) -> np.ndarray:
         """Each agent's local state (4,) (:func:`local_states`)."""
-        return local_states(self.raw(), self.holder(), self.mark_distance, self.lane_clear)
+        return local_states(self.raw(), self.holder(), **self._geo_kw())
 
     def interaction_memberships(self) -> np.ma.MaskedArray | None:
         return self._M_H
@@ -355,7 +420,9 @@ class PassingDrillTeam:
         (R, done, info)
             ``info``: ``outcome`` (one of ``OUTCOMES``), ``holder``, ``requested`` (the
             receiver asked, -1), ``negotiation`` (``"accepted"``, ``"refused"`` or None),
-            ``failed_terms``, ``kicked`` (a pass was played), ``receiver`` (who won it, -1).
+            ``failed_terms``, ``ended`` (the scenario's episode is over), ``kicked`` (a pass
+            was played), ``receiver`` (the agent who won it, -1), ``receiver_player`` (the
+            player index of the teammate who won it, -1).
         """
         a = np.asarray(joint_action)
         if a.shape != (N_ATTACKERS,) or a.dtype.kind not in "iu":
@@ -374,8 +441,7 @@ class PassingDrillTeam:
         if h >= 0 and a[h] >= 1:
             r = _mates(h)[int(a[h]) - 1]
             info["requested"] = r
-            terms = (pass_terms(raw, r, self.mark_distance, self.lane_clear)
-                     if self.negotiation else {})
+            terms = pass_terms(raw, r, **self._geo_kw()) if self.negotiation else {}
             if self.negotiators[h].state is NegotiationState.WAITING and \
                     self.negotiators[r].state is NegotiationState.WAITING:
                 res = negotiate_pass(self.negotiators[h], self.negotiators[r], terms, t)
@@ -387,11 +453,14 @@ class PassingDrillTeam:
                 info["failed_terms"] = ("busy",)
 
         def act(kicked: bool) -> np.ndarray:
-            return self._skill_actions(a, h, receiver, kicked)
+            return self._env_action(self._skill_actions(a, h, receiver, kicked))
 
-        outcome, winner, kicked, ended = _play(self.vec, act, h, self.decision_steps,
-                                               self.max_flight, pass_planned=receiver >= 0)
-        info["kicked"], info["receiver"] = kicked, winner
+        outcome, winner_p, kicked, ended = _play(
+            self.vec, act, int(self.agents[h]) if h >= 0 else -1, self.decision_steps,
+            self.max_flight, pass_planned=receiver >= 0, n_team=self.n_team)
+        hit = np.nonzero(self.agents == winner_p)[0]
+        winner = int(hit[0]) if winner_p >= 0 and hit.size else -1
+        info["kicked"], info["receiver"], info["receiver_player"] = kicked, winner, winner_p
         if receiver >= 0:
             ev = (NegotiationEvent.TASK_FINISHED if outcome == "completed"
                   else NegotiationEvent.EXCEPTION)
@@ -405,7 +474,7 @@ class PassingDrillTeam:
             outcome = "lost"
         if outcome == "running" and self._decisions >= self.max_decisions:
             outcome = "timeout"
-        info["outcome"] = outcome
+        info["outcome"], info["ended"] = outcome, ended
         self.last_outcome = outcome
         # memberships of step (7)
         if kicked and h >= 0:
@@ -418,8 +487,7 @@ class PassingDrillTeam:
             self._M_H = np.ma.MaskedArray(row, mask=mask)
         else:
             self._M_H = None
-        self._M_Hp = target_memberships(self.raw(), self.holder(), self.mark_distance,
-                                        self.lane_clear)
+        self._M_Hp = target_memberships(self.raw(), self.holder(), **self._geo_kw())
         self._restart = ended or outcome in ("failed", "lost")
         R = 1.0 if outcome == "completed" else 0.0
         return R, outcome != "running", info
@@ -432,15 +500,17 @@ class PassingDrillTeam:
         ``dribble_<deg>`` skills (team 0's attacking frame is the pitch's own frame).
         """
         s = self.vec.state
-        pos, ball = s.pos[0], s.ball_pos[0]
-        defenders = pos[N_ATTACKERS:N_PLAYERS]
+        pos = s.pos[0, self.agents]
+        ball = s.ball_pos[0]
+        defenders = s.pos[0, self.defenders]
         out = np.zeros((1, N_ATTACKERS), dtype=np.int64)
         for i in range(N_ATTACKERS):
             if i == h:
                 if kicked:
                     out[0, i] = SKILL_HOLD                      # the passer after his kick
-                elif receiver >= 0:
-                    out[0, i] = skills.N_FIXED_SKILLS + _mates(h).index(receiver)
+                elif receiver >= 0:                 # pass_k: k = receiver's roster rank
+                    ph, pr = int(self.agents[h]), int(self.agents[receiver])
+                    out[0, i] = skills.N_FIXED_SKILLS + pr - (pr > ph)
                 else:
                     out[0, i] = _dribble_skill(pos[i] - _nearest(defenders, pos[i]))
             elif kicked and i == receiver:
@@ -457,9 +527,98 @@ class PassingDrillTeam:
                     seg = pos[i] - ball
                     n = np.array([-seg[1], seg[0]])
                     j = int(np.argmin([lane_clearance(ball, pos[i:i + 1], defenders[k:k + 1])[0]
-                                       for k in range(N_DEFENDERS)]))
+                                       for k in range(len(defenders))]))
                     out[0, i] = _dribble_skill(-n if (defenders[j] - ball) @ n > 0 else n)
         return out
+
+
+class MatchPassingTeam(PassingDrillTeam):
+    """The passing learner inside the full 11 v 11 match (``full_match``).
+
+    E(t) is the match's raw state: positions and velocities of the 22 players and the ball
+    (92 values, :meth:`raw`). The agents of a cycle are team 0's outfield player on the ball
+    (agent 0, the holder) and his three nearest outfield teammates (agents 1-3, nearest
+    first), chosen in :meth:`reset`; everyone else is played by the bots (team 1 entirely,
+    team 0's other seven players and its keeper). The opponents of the local states and the
+    negotiation terms are the eleven players of team 1. A cycle, the actions, the
+    negotiation, R and the memberships are the drill's (:class:`PassingDrillTeam`); an
+    agent slot keeps its role from cycle to cycle (H[0, j]: the holder's passes to his
+    j-th nearest teammate). Between cycles the bots play on until a team-0 outfield
+    player has the ball; the match restarts (new seed from the cycle's ``rng``) only when
+    its ``length_steps`` are over.
+
+    Parameters
+    ----------
+    length_steps : int
+        Steps of one match (0.1 s each).
+    max_wait : int
+        Env steps the bots may play, between cycles, for team 0 to win the ball back
+        (a new match after that).
+    decision_steps, max_decisions, max_flight, mark_distance, lane_clear, negotiation, noise
+        As in :class:`PassingDrillTeam`.
+    """
+
+    N_TEAM = 11
+    KEEPER = 0
+
+    def __init__(self, *, length_steps: int = 3000, max_wait: int = 3000, **kw) -> None:
+        _check_counts(length_steps=length_steps, max_wait=max_wait)
+        if "bots" in kw:
+            raise TypeError("MatchPassingTeam has no bots option (the bots play the others)")
+        self.length_steps, self.max_wait = int(length_steps), int(max_wait)
+        super().__init__(**kw)
+        self.team0 = np.arange(self.N_TEAM, dtype=np.int64)
+        self.outfield = self.team0[self.team0 != self.KEEPER]
+        self.agents = self.outfield[:N_ATTACKERS].copy()
+        self.defenders = np.arange(self.N_TEAM, 2 * self.N_TEAM, dtype=np.int64)
+        self.n_team = self.N_TEAM
+
+    def _make_vec(self, *, bots: bool, noise: bool):
+        return soccer2d.make_vec(full_match(self.length_steps), 1, action_mode="controls",
+                                 obs="raw", autoreset=False,
+                                 controlled=tuple(range(self.N_TEAM)), noise=noise)
+
+    def _env_action(self, agent_skills: np.ndarray):
+        """Team 0's controls (1, 11): the bots' rules, the agents' skills over them."""
+        s = self.vec.state
+        c = bot_controls(s, self.geo, self.team0)
+        c.overwrite(self.agents, skills.skill_controls(s, self.geo, self.agents, agent_skills))
+        return c
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start a cycle: bots play until a team-0 outfield player has the ball; pick agents."""
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError("rng must be a numpy.random.Generator")
+        s = self.vec.state
+        waited = 0
+        while True:
+            if self._restart or waited >= self.max_wait:
+                self.vec.reset(seed=int(rng.integers(0, 2 ** 62)))
+                self._restart, waited = False, 0
+            owner = int(s.ball_owner[0])
+            if owner in self.outfield:
+                break
+            _, _, term, trunc, _ = self.vec.step(bot_controls(s, self.geo, self.team0))
+            self._restart = bool(term[0] or trunc[0])
+            waited += 1
+        mates = self.outfield[self.outfield != owner]
+        d = np.linalg.norm(s.pos[0, mates] - s.pos[0, owner], axis=1)
+        self.agents = np.concatenate([[owner], mates[np.argsort(d, kind="stable")[:3]]])
+        self._new_cycle(fresh_negotiators=True)      # new agents, new negotiators
+
+    def step(self, joint_action: np.ndarray) -> tuple[float, bool, dict]:
+        """One decision (:meth:`PassingDrillTeam.step`); the match goes on after a loss."""
+        R, done, info = super().step(joint_action)
+        self._restart = bool(info["ended"])
+        info["agents"] = self.agents.tolist()
+        return R, done, info
+
+
+def _check_counts(**counts) -> None:
+    """Raise ValueError unless every value is an integer >= 1."""
+    for name, v in counts.items():
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
 
 
 def _nearest(points: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -473,11 +632,13 @@ def _dribble_skill(direction: np.ndarray) -> int:
 
 
 def _play(vec, act: Callable[[bool], np.ndarray], h: int, decision_steps: int,
-          max_flight: int, pass_planned: bool) -> tuple[str, int, bool, bool]:
-    """Step ``vec`` for one decision; a pass kicked by ``h`` is followed until decided.
+          max_flight: int, pass_planned: bool,
+          n_team: int = N_ATTACKERS) -> tuple[str, int, bool, bool]:
+    """Step ``vec`` for one decision; a pass kicked by player ``h`` is followed until decided.
 
     ``act(kicked)`` gives the env's action for one step. A pass is completed when, after
-    ``h`` kicked the ball away, another attacker wins it (the drill's own passing reward).
+    ``h`` kicked the ball away, another player of his team (players ``[0, n_team)``) wins
+    it (the drill's own passing reward).
 
     Returns
     -------
@@ -497,16 +658,16 @@ def _play(vec, act: Callable[[bool], np.ndarray], h: int, decision_steps: int,
         owner = int(s.ball_owner[0])
         ended = bool(term[0] or trunc[0])
         if not kicked and h >= 0 and prev_owner == h and owner != h:
-            if owner >= N_ATTACKERS:             # tackled on the ball
+            if owner >= n_team:                  # tackled on the ball
                 return "lost", -1, False, ended
             kicked = True
-        if kicked and 0 <= owner < N_ATTACKERS and owner != h:
+        if kicked and 0 <= owner < n_team and owner != h:
             return "completed", owner, True, ended
         if ended:
             return ("failed" if kicked else "lost"), -1, kicked, True
         if kicked:
             flight += 1
-            if owner == h or owner >= N_ATTACKERS or flight >= max_flight:
+            if owner == h or owner >= n_team or flight >= max_flight:
                 return "failed", -1, True, False
         elif n >= decision_steps and not pass_planned or n >= decision_steps + 2:
             return "running", -1, False, False

@@ -17,6 +17,7 @@ from paper_repro import passing
 from paper_repro.passing_env import (
     N_HOLDER_STATES,
     N_LOCAL_STATES,
+    MatchPassingTeam,
     PassingDrillTeam,
     local_states,
     pass_terms,
@@ -216,12 +217,108 @@ def test_weights_after_a_pass_from_hand_made_memberships():
 
 # ----------------------------------------------------------------------------- end to end
 
-TINY = {**passing.PROFILES["quick"], "n_cycles": 40, "block": 20, "seeds": 2}
+# ----------------------------------------------------------------------------- the 11 v 11 match
+
+def place_match(env: MatchPassingTeam, holder: int, team0: dict, far_x: float = 45.0) -> None:
+    """A hand-made match state: the listed team-0 players at their spots, ``holder`` on the
+    ball, team-0's other outfield players at x = -40 and team 1 at x = ``far_x``; then a
+    new cycle (the agents are picked from this state)."""
+    s = env.vec.state
+    ys = np.linspace(-30.0, 30.0, 11)
+    s.pos[0, 1:11] = np.stack([np.full(10, -40.0), ys[:10]], axis=1)
+    s.pos[0, 11:22] = np.stack([np.full(11, far_x), ys], axis=1)
+    for p, xy in team0.items():
+        s.pos[0, p] = xy
+    s.vel[0] = 0.0
+    s.ball_vel[0] = 0.0
+    s.ball_owner[0] = holder
+    s.last_touch[0] = holder
+    s.facing[0] = [1.0, 0.0]
+    s.ball_pos[0] = s.pos[0, holder] + [0.5, 0.0]
+    env.reset(np.random.default_rng(1))
+
+
+def test_state_functions_generalise_to_the_22_player_state():
+    # The drill's hand-made position embedded in a 22-player state: agents = players 5-8,
+    # two defenders = players 11-12, everyone else 60 m or more away.
+    att, dfn, ball = SPOTS, np.array([[-7.0, 0.0], [10.0, 1.5]]), np.array([-9.5, 0.0])
+    pos = np.stack([np.full(22, 80.0), np.linspace(-60.0, 60.0, 22)], axis=1)
+    pos[5:9], pos[11:13] = att, dfn
+    raw22 = np.concatenate([pos.ravel(), np.zeros(44), ball, np.zeros(2)])
+    raw6 = raw_vector(att, dfn, ball)
+    kw = {"agents": np.arange(5, 9), "defenders": np.arange(11, 22)}
+    assert local_states(raw22, 0, **kw).tolist() == local_states(raw6, 0).tolist()
+    for k in range(4):
+        assert pass_terms(raw22, k, **kw) == pass_terms(raw6, k)
+    np.testing.assert_allclose(target_memberships(raw22, 0, **kw), target_memberships(raw6, 0))
+    with pytest.raises(ValueError, match="agents"):
+        local_states(raw22, 0, agents=np.arange(5, 8), defenders=np.arange(11, 22))
+
+
+def test_match_state_has_22_players_and_agents_are_holder_and_nearest_mates():
+    env = MatchPassingTeam(noise=False)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        env.reset(rng)
+        raw = env.raw()
+        assert raw.shape == (4 * 22 + 4,)
+        s = env.vec.state
+        owner = int(s.ball_owner[0])
+        assert env.agents[0] == owner and 1 <= owner <= 10       # a team-0 outfield player
+        assert env.holder() == 0
+        mates = [p for p in range(1, 11) if p != owner]
+        d = np.linalg.norm(s.pos[0, mates] - s.pos[0, owner], axis=1)
+        assert sorted(env.agents[1:].tolist()) == sorted(np.array(mates)[np.argsort(d)[:3]])
+        assert np.all(np.diff(np.linalg.norm(s.pos[0, env.agents[1:]] - s.pos[0, owner],
+                                             axis=1)) >= 0)      # nearest first
+        st = env.observe()
+        assert st.shape == (4,) and st[0] < N_HOLDER_STATES
+        assert np.all((st[1:] >= N_HOLDER_STATES) & (st[1:] < N_LOCAL_STATES))
+        env.step(np.array([0, 0, 0, 0]))
+    with pytest.raises(TypeError, match="bots"):
+        MatchPassingTeam(bots=True)
+
+
+def test_match_completed_pass_reward_and_memberships():
+    env = MatchPassingTeam(noise=False)
+    env.reset(np.random.default_rng(0))
+    place_match(env, 5, {5: (-10.0, 0.0), 6: (0.0, 10.0), 7: (10.0, 0.0), 8: (0.0, -10.0)})
+    assert env.agents.tolist() == [5, 6, 8, 7]          # 6 and 8 at 14.1 m, 7 at 20 m
+    R, done, info = env.step(np.array([1, 0, 0, 0]))    # pass to agent 1 = player 6
+    assert info["negotiation"] == "accepted" and info["kicked"]
+    assert info["outcome"] == "completed" and info["receiver"] == 1
+    assert info["receiver_player"] == 6 and R == 1.0 and done
+    assert env.interaction_memberships().filled(-1)[0].tolist() == [-1, 1.0, 0.0, 0.0]
+    Mp = env.target_memberships()
+    assert Mp.shape == (4, 1) and Mp[1, 0] == 1.0 and np.all((Mp >= 0) & (Mp <= 1))
+    # The next cycle goes on from the receiver: he is the new holder, agent 0.
+    env.reset(np.random.default_rng(2))
+    assert env.agents[0] == 6 and env.holder() == 0
+
+
+def test_match_failed_pass_goes_on_until_team0_has_the_ball():
+    env = MatchPassingTeam(noise=False, negotiation=False)
+    env.reset(np.random.default_rng(0))
+    place_match(env, 5, {5: (-10.0, 0.0), 6: (0.0, 10.0), 7: (10.0, 0.0), 8: (0.0, -10.0)})
+    env.vec.state.pos[0, 12] = (-5.0, 5.0)              # a defender on the line to player 6
+    step_before = int(env.vec.state.step[0])
+    R, done, info = env.step(np.array([1, 0, 0, 0]))
+    assert info["kicked"] and info["outcome"] == "failed" and R == 0.0 and done
+    assert env.interaction_memberships().filled(-1)[0].tolist() == [-1, 0.0, 0.0, 0.0]
+    assert not env._restart                               # the match is not restarted
+    env.reset(np.random.default_rng(3))
+    s = env.vec.state
+    assert int(s.step[0]) > step_before                   # same match, later
+    assert 1 <= int(s.ball_owner[0]) <= 10 and env.holder() == 0
+
+
+TINY = {**passing.PROFILES["quick"], "n_cycles": 40, "block": 20, "seeds": 2,
+        "match_n_cycles": 40, "match_seeds": 2}
 
 
 def test_runs_lists_methods_times_seeds():
     rs = passing.runs(TINY)
-    assert len(rs) == 3 * 2
+    assert len(rs) == 5 * 2
     assert sorted({r.config["method"] for r in rs}) == sorted(passing.METHODS)
     assert {r.seed for r in rs} == {0, 1}
     with pytest.raises(ValueError, match="methods"):
@@ -232,6 +329,10 @@ def test_run_one_is_a_pure_function_of_config_and_seed():
     cfg = {k: TINY[k] for k in passing._RUN_KEYS if k != "method"} | {"method": "hila"}
     cfg["n_cycles"] = 20
     assert passing.run_one(cfg, 3) == passing.run_one(cfg, 3)
+    match = passing.runs({**TINY, "methods": ["hila_match"], "match_n_cycles": 20,
+                          "block": 10, "n_cycles": 20})[0]
+    assert match.config["match_length_steps"] == TINY["match_length_steps"]
+    assert passing.run_one(match.config, 1) == passing.run_one(match.config, 1)
 
 
 def test_quick_end_to_end_writes_files_and_rates(tmp_path):
@@ -240,7 +341,7 @@ def test_quick_end_to_end_writes_files_and_rates(tmp_path):
     assert (tmp_path / "passing_success.png").stat().st_size > 1000
     with open(tmp_path / "passing_success.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 3 * 2                                   # 3 lines x 2 blocks
+    assert len(rows) == 5 * 2                                   # 5 lines x 2 blocks
     for method in passing.METHODS:
         m = summary["methods"][method]
         for key in ("first_block", "final_block", "final_quarter"):
@@ -250,3 +351,9 @@ def test_quick_end_to_end_writes_files_and_rates(tmp_path):
         assert total == TINY["n_cycles"]                       # every cycle has one outcome
     text = passing.report_section(summary)
     assert "| hila |" in text and "| bots |" in text
+    assert "| hila_match |" in text and "| equal_match |" in text
+    assert "22-player state" in text
+    for r in results:
+        if r["method"] in passing.MATCH_METHODS:
+            assert np.all(np.isfinite(r["weights_at_pass"]))
+            assert np.array(r["H"]).shape == (4, 4)
