@@ -71,9 +71,6 @@ class Controls:
         for name in FIELDS:
             getattr(self, name)[:, players] = getattr(other, name)
 
-    def select(self, players: np.ndarray) -> "Controls":
-        """The intents of a subset of players, shape (B, N, ...) (a copy)."""
-        return Controls(**{name: getattr(self, name)[:, players].copy() for name in FIELDS})
 
 
 #: The field names of :class:`Controls`, in order.
@@ -87,11 +84,12 @@ def as_index(players: np.ndarray) -> np.ndarray | slice:
     return players
 
 
-def validate_controls(c: object, shape: tuple[int, int]) -> Controls:
+def validate_controls(c: object, shape: tuple[int, int], max_kick_speed: float) -> Controls:
     """Check a user-supplied :class:`Controls` of shape ``shape`` (B, N); return it.
 
     Every field must have its shape and dtype kind, be finite, ``move`` must
-    have norm <= 1 and ``face`` must be a unit vector or zero.
+    have norm <= 1, ``face`` must be a unit vector or zero, and a kick's
+    ``kick_vel`` must not exceed ``max_kick_speed`` (m/s).
     """
     if not isinstance(c, Controls):
         raise TypeError(f"action_mode='controls' takes a soccer2d.controls.Controls, "
@@ -114,4 +112,8 @@ def validate_controls(c: object, shape: tuple[int, int]) -> Controls:
     fn = np.sqrt(c.face[..., 0] ** 2 + c.face[..., 1] ** 2)
     if np.any((fn > 0) & (np.abs(fn - 1.0) > 1e-6)):
         raise ValueError("Controls.face must be a unit vector, or zero to keep the facing")
+    kv = np.sqrt(c.kick_vel[..., 0] ** 2 + c.kick_vel[..., 1] ** 2)
+    if np.any(c.kick & (kv > max_kick_speed + 1e-9)):
+        raise ValueError(f"Controls.kick_vel must not exceed max_kick_speed = {max_kick_speed} m/s, "
+                         f"got {kv[c.kick].max():.3g}")
     return c

@@ -118,7 +118,7 @@ class VecEnv:
             raise ValueError(f"controlled players must be distinct, got {ctrl!r}")
         self.controlled = np.array(ctrl, dtype=np.int64)
         self.bots = np.array([p for p in range(P) if p not in ctrl], dtype=np.int64)
-        self._ctrl_index, self._bot_index = as_index(self.controlled), as_index(self.bots)
+        self._ctrl_index = as_index(self.controlled)
         from .bots import bot_controls_into
         self._bot_controls_into = bot_controls_into
         self.num_envs = int(num_envs)
@@ -206,21 +206,26 @@ class VecEnv:
         full.clear()
         if self.bots.size:
             self._bot_controls_into(s, geo, self.bots, full, self.bots)
-        if N:
-            if self.action_mode == "grf":
-                a = grf.validate(actions, (B, N))
-                grf.grf_controls_into(s, geo, self.controlled, a, full, self.controlled)
-                return full
-            elif self.action_mode == "commands":
-                a = commands.validate(actions, (B, N), s, geo)
-                mine = commands.command_controls(s, geo, self.controlled, a)
-            elif self.action_mode == "controls":
-                mine = validate_controls(actions, (B, N))
-            else:
-                a = self._validate_skills(actions)
-                self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)
-                return full
-            full.overwrite(self._ctrl_index, mine)
+        if not N:
+            a = np.asarray(actions) if not isinstance(actions, Controls) else None
+            if a is None or a.shape[:2] != (B, 0):
+                raise ValueError(f"no player is controlled: actions must have shape ({B}, 0), "
+                                 f"got {getattr(a, 'shape', type(actions).__name__)}")
+            return full
+        if self.action_mode == "grf":
+            a = grf.validate(actions, (B, N))
+            grf.grf_controls_into(s, geo, self.controlled, a, full, self.controlled)
+            return full
+        elif self.action_mode == "commands":
+            a = commands.validate(actions, (B, N), s, geo)
+            mine = commands.command_controls(s, geo, self.controlled, a)
+        elif self.action_mode == "controls":
+            mine = validate_controls(actions, (B, N), self.physics.max_kick_speed)
+        else:
+            a = self._validate_skills(actions)
+            self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)
+            return full
+        full.overwrite(self._ctrl_index, mine)
         return full
 
     def _validate_skills(self, actions: np.ndarray) -> np.ndarray:

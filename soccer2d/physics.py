@@ -127,12 +127,6 @@ class Geometry:
         ], dtype=np.float64)
 
 
-def in_own_box(pos: np.ndarray, geo: Geometry) -> np.ndarray:
-    """Whether each player (B, P, 2) stands inside his own penalty area -> (B, P)."""
-    x, y = pos[..., 0], pos[..., 1]
-    return (x >= geo.box_x_lo) & (x <= geo.box_x_hi) & (np.abs(y) <= geo.box_half_w)
-
-
 @jit
 def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, last_touch,
                  score, step_count, cooldown, stun, pressure, sprint, dribble, keys, counters,

@@ -77,6 +77,7 @@ import weakref
 import numpy as np
 
 from ._jit import jit
+from .kicking import ground_kick_speed, lofted_kick_speed
 from .config import PhysicsConfig
 from .controls import Controls
 from .physics import Geometry
@@ -393,9 +394,9 @@ def _pass_velocity(sx, sy, rpx, rpy, rvx, rvy, lofted, arrive_speed, prm):
     for _ in range(2):
         D = np.sqrt((ax - sx) ** 2 + (ay - sy) ** 2)
         if lofted:
-            T = k * dt * min(np.sqrt(D / (k * dt)), vmax)
+            T = k * dt * lofted_kick_speed(D, k, dt, vmax)
         else:
-            v_g = min(D * c1 + arrive_speed, vmax)
+            v_g = ground_kick_speed(D, arrive_speed, d, dt, vmax)
             if d < 1.0:
                 ratio = max(1.0 - D * c1 / v_g, d ** INTERCEPT_HORIZON)
                 T = np.log(ratio) * (dt / np.log(d))
@@ -404,9 +405,9 @@ def _pass_velocity(sx, sy, rpx, rpy, rvx, rvy, lofted, arrive_speed, prm):
         ax, ay = rpx + rvx * T, rpy + rvy * T
     ux, uy, D = _unit(ax - sx, ay - sy)
     if lofted:
-        v = min(np.sqrt(D / (k * dt)), vmax)
+        v = lofted_kick_speed(D, k, dt, vmax)
     else:
-        v = min(D * c1 + arrive_speed, vmax)
+        v = ground_kick_speed(D, arrive_speed, d, dt, vmax)
     return ux * v, uy * v
 
 

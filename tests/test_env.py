@@ -231,3 +231,22 @@ def test_controls_mode_plugs_in_a_keeper_strategy():
         env.step(np.zeros((4, 1)))
     with pytest.raises(ValueError, match="shape"):
         env.step(Controls.idle(4, 2))
+
+
+def test_bots_only_env_checks_the_empty_action_shape():
+    env = soccer2d.make_vec("academy_1_vs_1", 2, seed=0, controlled=())
+    env.reset()
+    env.step(np.zeros((2, 0), dtype=int))
+    with pytest.raises(ValueError, match=r"shape \(2, 0\)"):
+        env.step(np.zeros((2, 1), dtype=int))
+
+
+def test_controls_mode_refuses_a_kick_faster_than_max_kick_speed():
+    from soccer2d.controls import Controls
+    env = soccer2d.make_vec("goalie_drill", 1, seed=0, action_mode="controls")
+    env.reset()
+    c = Controls.idle(1, 1)
+    c.kick[:] = True
+    c.kick_vel[:] = [40.0, 0.0]          # max_kick_speed is 30 m/s: not silently capped
+    with pytest.raises(ValueError, match="max_kick_speed"):
+        env.step(c)

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..controls import Controls
 from .._jit import jit
+from ..kicking import ground_kick_speed, lofted_kick_speed
 from ..physics import Geometry
 from ..state import WorldState
 
@@ -124,11 +125,10 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
             dist = np.sqrt(dx * dx + dy * dy)
             ux, uy = (dx / dist, dy / dist) if dist > 1e-9 else (0.0, 0.0)
             if a == HIGH_PASS:
-                v = np.sqrt(dist / (max(loft_k, 1e-9) * dt))
+                v = lofted_kick_speed(dist, loft_k, dt, max_kick)
                 kick_loft[b, n] = True
             else:
-                v = dist * (1.0 - ball_decay) / dt + (5.0 if a == LONG_PASS else 3.0)
-            v = min(v, max_kick)
+                v = ground_kick_speed(dist, 5.0 if a == LONG_PASS else 3.0, ball_decay, dt, max_kick)
             kick_vel[b, n, 0], kick_vel[b, n, 1] = ux * v, uy * v
 
 
