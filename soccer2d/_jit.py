@@ -3,7 +3,7 @@
 The kernels are written once, as plain loops over envs and players. With
 numba (``pip install "hila-soccer2d[fast]"``) they are compiled to machine code
 on first use (and cached next to the source); without it the very same code
-runs as ordinary Python, correct but roughly a hundred times slower, and a
+runs as ordinary Python, correct but far slower, and a
 warning says so once. ``SOCCER2D_NO_JIT=1`` forces the interpreted path.
 """
 
@@ -37,5 +37,5 @@ if not COMPILED:
                             category=RuntimeWarning, module=r"soccer2d\.rng")
 if not COMPILED and "SOCCER2D_NO_JIT" not in os.environ:  # pragma: no cover
     warnings.warn("numba is not installed: soccer2d runs its kernels as plain Python, "
-                  "about 100x slower; install it with pip install 'hila-soccer2d[fast]'",
+                  "far slower; install it with pip install 'hila-soccer2d[fast]'",
                   RuntimeWarning, stacklevel=2)
