@@ -10,16 +10,12 @@ raises), ``report_jit`` (import ``soccer2d._jit`` and report its state).
 from __future__ import annotations
 
 import os
-import sys
 import time
 import uuid
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # paper_repro is a folder of scripts, not installed
-    sys.path.insert(0, str(ROOT))
 
 from paper_repro.runner import Run
 

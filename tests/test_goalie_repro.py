@@ -1,15 +1,10 @@
 """paper_repro.goalie: HILA's goaltending learning (section 4.1 steps (1)-(5), Fig. 3)."""
 
 import csv
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # paper_repro is a folder of scripts, not installed
-    sys.path.insert(0, str(ROOT))
 
 import soccer2d
 from paper_repro import goalie

@@ -13,11 +13,9 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # paper_repro is a folder of scripts, not installed
-    sys.path.insert(0, str(ROOT))
-
 import fake_experiment
+
+ROOT = Path(__file__).resolve().parents[1]  # python -m paper_repro runs from the repo root
 
 import paper_repro.__main__ as cli
 

@@ -8,14 +8,10 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # paper_repro is a folder of scripts, not installed
-    sys.path.insert(0, str(ROOT))
 
 import fake_experiment as fake
 
