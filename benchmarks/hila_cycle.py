@@ -29,6 +29,36 @@ from hila.cycle import (
 from hila.fuzzy import initial_H, initial_H_prime
 
 
+def make_cycle_runner(n_agents: int = 11, cycles: int = 2000, seed: int = 0):
+    """Inputs drawn once from ``seed``; returns ``run()``, which times ``cycles`` cycles.
+
+    ``run()`` starts from ``initial_H`` / ``initial_H_prime`` and returns the
+    mean time of one cycle's HILA steps in seconds.
+    """
+    n = n_agents
+    rng = np.random.default_rng(seed)
+    holders = rng.integers(n, size=cycles)
+    receivers = (holders + 1 + rng.integers(n - 1, size=cycles)) % n
+    M_H = np.zeros((cycles, n, n))
+    M_H[np.arange(cycles), holders, receivers] = 1.0
+    M_Hp = np.zeros((cycles, n, 1))
+    M_Hp[np.arange(cycles), holders, 0] = 1.0
+    obs = rng.integers(20, size=(cycles, n))
+    R = rng.choice([0.0, 1.0], size=cycles)
+
+    def run() -> float:
+        H, Hp = initial_H(n), initial_H_prime(n, 1)
+        t0 = time.perf_counter()
+        for t in range(cycles):
+            step2_update_states(obs[t], H, Hp, 3, "maxmin")
+            W = step5_weights(H, Hp, "maxmin")
+            step6_effective_rewards(W, R[t])
+            H, Hp = step7_update_fuzzy_matrices(H, Hp, M_H[t], M_Hp[t], 0.1, 0.1)
+        return (time.perf_counter() - t0) / cycles
+
+    return run
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n-agents", type=int, default=11)
@@ -39,26 +69,8 @@ def main() -> None:
     if args.repeats < 5:
         parser.error("--repeats must be >= 5")
     n = args.n_agents
-    rng = np.random.default_rng(args.seed)
-    holders = rng.integers(n, size=args.cycles)
-    receivers = (holders + 1 + rng.integers(n - 1, size=args.cycles)) % n
-    M_H = np.zeros((args.cycles, n, n))
-    M_H[np.arange(args.cycles), holders, receivers] = 1.0
-    M_Hp = np.zeros((args.cycles, n, 1))
-    M_Hp[np.arange(args.cycles), holders, 0] = 1.0
-    obs = rng.integers(20, size=(args.cycles, n))
-    R = rng.choice([0.0, 1.0], size=args.cycles)
-
-    per_cycle_us = []
-    for _ in range(args.repeats):
-        H, Hp = initial_H(n), initial_H_prime(n, 1)
-        t0 = time.perf_counter()
-        for t in range(args.cycles):
-            step2_update_states(obs[t], H, Hp, 3, "maxmin")
-            W = step5_weights(H, Hp, "maxmin")
-            step6_effective_rewards(W, R[t])
-            H, Hp = step7_update_fuzzy_matrices(H, Hp, M_H[t], M_Hp[t], 0.1, 0.1)
-        per_cycle_us.append((time.perf_counter() - t0) / args.cycles * 1e6)
+    run = make_cycle_runner(n, args.cycles, args.seed)
+    per_cycle_us = [run() * 1e6 for _ in range(args.repeats)]
     print(json.dumps({
         "benchmark": "hila_cycle_overhead_steps_2_5_6_7",
         "n_agents": n, "n_targets": 1, "n_levels": 3, "composition": "maxmin",

@@ -68,6 +68,12 @@ __all__ = [
 WEIGHTINGS = ("hila", "equal")
 
 
+def _is_unit(value: object) -> bool:
+    """A real number (not a bool) in [0, 1] (NaN is not)."""
+    return (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)) and 0.0 <= value <= 1.0)
+
+
 def step1_set_environment(env: HilaEnvironment, rng: np.random.Generator) -> None:
     """Step (1): set the external environment state E(t) randomly (``env.reset(rng)``)."""
     env.reset(rng)
@@ -196,8 +202,8 @@ def update_fuzzy_matrix(X: np.ndarray, M: np.ndarray | None, eta: float) -> np.n
     numpy.ndarray, shape (p, q)
         A new matrix.
     """
-    if not 0.0 <= eta <= 1.0:
-        raise ValueError(f"eta must be in [0, 1], got {eta!r}")
+    if not _is_unit(eta):
+        raise ValueError(f"eta must be a number in [0, 1], got {eta!r}")
     if M is None:
         return X.copy()
     if isinstance(M, np.ma.MaskedArray):
@@ -298,11 +304,11 @@ class HilaCycle:
         self.mas = MultiAgentSystem(agents, env, n_levels)
         n, m = self.mas.n_agents, int(env.n_targets)
         for name, value in (("eta", eta), ("eta_prime", eta_prime), ("gamma", gamma)):
-            if not 0.0 <= value <= 1.0:
-                raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-        if composition not in COMPOSITIONS:
+            if not _is_unit(value):
+                raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
+        if not isinstance(composition, str) or composition not in COMPOSITIONS:
             raise ValueError(f"composition must be one of {COMPOSITIONS}, got {composition!r}")
-        if weighting not in WEIGHTINGS:
+        if not isinstance(weighting, str) or weighting not in WEIGHTINGS:
             raise ValueError(f"weighting must be one of {WEIGHTINGS}, got {weighting!r}")
         if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
                 or max_steps < 1:
@@ -376,6 +382,28 @@ class HilaCycle:
         W_hist, r_hist = np.array(rec_W), np.array(rec_r)
         return CycleRecord(np.array(rec_S), np.array(rec_a), np.array(rec_R), W_hist, r_hist,
                            step8_team_objective(W_hist, r_hist, self.gamma), infos)
+
+    def state_dict(self) -> dict:
+        """Everything needed to continue exactly, between two cycles.
+
+        ``{"arrays": {"H", "H_prime", "agents/<i>/f/...", "agents/<i>/model/..."}, "n_cycles",
+        "config", "agents", "env"}`` (:func:`hila.checkpoint.cycle_state`): H(t), H'(t)
+        (the weights W(t) of step (5) are computed from them), the cycle counter, and
+        every agent's learner, model P and generator. Save it with
+        :func:`hila.checkpoint.save_checkpoint`.
+        """
+        from hila.checkpoint import cycle_state
+        arrays, meta = cycle_state(self)
+        return {**meta, "arrays": arrays}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore a :meth:`state_dict` into this cycle (built with the same arguments).
+
+        Raises ``ValueError`` naming what differs (parameters, shapes, agents).
+        """
+        from hila.checkpoint import set_cycle_state
+        set_cycle_state(self, state.get("arrays", {}),
+                        {k: v for k, v in state.items() if k != "arrays"})
 
     def greedy_joint_action(self, observations: np.ndarray | None = None) -> np.ndarray:
         """The joint action the agents' value tables prefer now (lowest index on ties).

@@ -77,7 +77,10 @@ def check_membership_matrix(M: np.ndarray, shape: tuple[int, int] | None = None,
         If ``M`` is not 2-d, has the wrong shape, or has an entry that is NaN,
         infinite or outside ``[0, 1]``.
     """
-    arr = np.asarray(M)
+    try:
+        arr = np.asarray(M)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"{name} must be a rectangular 2-d array of membership degrees: {exc}") from None
     if arr.dtype.kind not in "biuf":
         raise TypeError(f"{name} must be a numeric array of membership degrees in [0, 1], "
                         f"got dtype {arr.dtype}")
@@ -110,8 +113,9 @@ def check_H(H: np.ndarray, n_agents: int | None = None) -> np.ndarray:
     numpy.ndarray, shape (n, n), float64
     """
     arr = check_membership_matrix(H, None, "H")
-    if arr.shape[0] != arr.shape[1]:
-        raise ValueError(f"H must be square (n_agents, n_agents), got shape {arr.shape}")
+    if arr.shape[0] != arr.shape[1] or arr.shape[0] < 1:
+        raise ValueError(f"H must be square (n_agents, n_agents) with n_agents >= 1, "
+                         f"got shape {arr.shape}")
     if n_agents is not None and arr.shape[0] != n_agents:
         raise ValueError(f"H must have shape ({n_agents}, {n_agents}), got {arr.shape}")
     return arr
@@ -147,6 +151,12 @@ def _check_init(n: int, name: str) -> None:
         raise ValueError(f"{name} must be a positive integer, got {n!r}")
 
 
+def _check_value(value: float) -> None:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"value must be a membership degree (a number in [0, 1]), got "
+                        f"{type(value).__name__}")
+
+
 def initial_H(n_agents: int, value: float = 0.0) -> np.ndarray:
     """Initial interaction matrix ``H(0)``: every off-diagonal entry ``value``, diagonal 0.
 
@@ -158,6 +168,7 @@ def initial_H(n_agents: int, value: float = 0.0) -> np.ndarray:
     numpy.ndarray, shape (n_agents, n_agents)
     """
     _check_init(n_agents, "n_agents")
+    _check_value(value)
     H = np.full((n_agents, n_agents), float(value))
     np.fill_diagonal(H, 0.0)
     return check_H(H)
@@ -172,16 +183,17 @@ def initial_H_prime(n_agents: int, n_targets: int = 1, value: float = 0.5) -> np
     """
     _check_init(n_agents, "n_agents")
     _check_init(n_targets, "n_targets")
+    _check_value(value)
     return check_H_prime(np.full((n_agents, n_targets), float(value)))
 
 
 def _relations(S: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two fuzzy relations of shapes (p, q) and (q, r) as float arrays."""
-    S = np.asarray(S, dtype=np.float64)
-    R = np.asarray(R, dtype=np.float64)
-    if S.ndim != 2 or R.ndim != 2 or S.shape[1] != R.shape[0]:
+    # Memberships must be finite and in [0, 1] (a NaN or 5.0 would be silently absorbed by min/max).
+    S, R = check_membership_matrix(S, None, "S"), check_membership_matrix(R, None, "R")
+    if S.shape[1] != R.shape[0] or S.shape[1] < 1:
         raise ValueError(f"cannot compose relations of shapes {S.shape} and {R.shape}; "
-                         "need (p, q) and (q, r)")
+                         "need (p, q) and (q, r) with q >= 1")
     return S, R
 
 
@@ -235,6 +247,26 @@ def compose(S: np.ndarray, R: np.ndarray, composition: str = "maxmin") -> np.nda
     raise ValueError(f"composition must be one of {COMPOSITIONS}, got {composition!r}")
 
 
+def as_float_array(x: object, name: str) -> np.ndarray:
+    """``x`` as a float64 array; ``TypeError`` naming ``name`` if it is not numeric (str, object)."""
+    try:
+        arr = np.asarray(x)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"{name} must be a rectangular array of numbers: {exc}") from None
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{name} must be an array of numbers, got dtype {arr.dtype}")
+    return arr.astype(np.float64, copy=False)
+
+
+def _unit_values(x: np.ndarray) -> np.ndarray:
+    """``x`` as float64, refusing entries that are NaN or outside [0, 1] (never clipped)."""
+    arr = as_float_array(x, "x")
+    if arr.size and not (arr.min() >= 0.0 and arr.max() <= 1.0):  # NaN fails both tests
+        raise ValueError(f"x must be finite numbers in [0, 1], got min {arr.min():.6g}, "
+                         f"max {arr.max():.6g}")
+    return arr
+
+
 def triangular_level_memberships(x: np.ndarray, n_levels: int = 3) -> np.ndarray:
     """Memberships of ``x`` in ``n_levels`` uniform triangular fuzzy sets on [0, 1].
 
@@ -258,7 +290,7 @@ def triangular_level_memberships(x: np.ndarray, n_levels: int = 3) -> np.ndarray
     """
     if isinstance(n_levels, bool) or not isinstance(n_levels, (int, np.integer)) or n_levels < 1:
         raise ValueError(f"n_levels must be a positive integer, got {n_levels!r}")
-    x = np.asarray(x, dtype=np.float64)
+    x = _unit_values(x)
     if n_levels == 1:
         return np.ones(x.shape + (1,))
     d = 1.0 / (n_levels - 1)
@@ -286,7 +318,7 @@ def fuzzy_level(x: np.ndarray, n_levels: int = 3) -> np.ndarray:
     """
     if isinstance(n_levels, bool) or not isinstance(n_levels, (int, np.integer)) or n_levels < 1:
         raise ValueError(f"n_levels must be a positive integer, got {n_levels!r}")
-    x = np.asarray(x, dtype=np.float64)
+    x = _unit_values(x)
     if n_levels == 1:
         return np.zeros(x.shape, dtype=np.int64)
     level = np.ceil(x * (n_levels - 1) - 0.5).astype(np.int64)
@@ -313,9 +345,12 @@ def closeness_membership(distance: np.ndarray, near: float, far: float) -> np.nd
     -------
     numpy.ndarray, same shape as ``distance``, values in [0, 1]
     """
+    for name, v in (("near", near), ("far", far)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {type(v).__name__}")
     if not (np.isfinite(near) and np.isfinite(far) and 0.0 <= near < far):
         raise ValueError(f"need 0 <= near < far (finite), got near={near!r}, far={far!r}")
-    d = np.asarray(distance, dtype=np.float64)
+    d = as_float_array(distance, "distance")
     if not np.all(np.isfinite(d)) or (d.size and d.min() < 0.0):
         raise ValueError("distance must be finite and non-negative")
     flat = skfuzzy.interp_membership(np.array([near, far]), np.array([1.0, 0.0]),
@@ -339,12 +374,15 @@ def pass_probabilities(pass_counts: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray, shape (n, n), rows summing to 1 or 0
     """
-    c = np.asarray(pass_counts, dtype=np.float64)
+    c = as_float_array(pass_counts, "pass_counts")
     if c.ndim != 2 or c.shape[0] != c.shape[1]:
         raise ValueError(f"pass_counts must be square (n, n), got shape {c.shape}")
     if not np.all(np.isfinite(c)) or (c.size and c.min() < 0.0):
         raise ValueError("pass_counts must be finite and non-negative")
     if np.any(np.diag(c) != 0):
         raise ValueError("pass_counts must have a zero diagonal: a player does not pass to himself")
-    totals = c.sum(axis=1, keepdims=True)
+    with np.errstate(over="ignore"):
+        totals = c.sum(axis=1, keepdims=True)
+    if not np.all(np.isfinite(totals)):
+        raise ValueError("pass_counts rows must have a finite sum (counts too large for float64)")
     return np.divide(c, totals, out=np.zeros_like(c), where=totals > 0)

@@ -17,16 +17,15 @@ File format of :meth:`SkillLibrary.save`: one ``.npz`` (loaded with
 ``allow_pickle=False``) holding ``Q__<name>`` float tables and ``metadata``, a
 0-d unicode array with JSON ``{"format": "hila.skill_library", "version": 1,
 "skills": [{"name", "behaviour", "shape", "dtype"}, ...]}``; written atomically
-(temporary file in the same directory, fsync, ``os.replace``).
+(:func:`soccer2d.checkpoint.atomic_savez`: temporary file in the same
+directory, fsync, ``os.replace``, fsync of the directory) and read with
+:func:`soccer2d.checkpoint.read_npz` (``allow_pickle=False``).
 """
 
 from __future__ import annotations
 
 import json
 import os
-import tempfile
-import zipfile
-import zlib
 from pathlib import Path
 from typing import Any, Protocol, Sequence
 
@@ -222,28 +221,8 @@ class SkillLibrary:
                             "dtype": str(sk.Q.dtype)} for n, sk in self._skills.items()]}
         arrays = {f"Q__{n}": np.asarray(sk.Q) for n, sk in self._skills.items()}
         arrays["metadata"] = np.array(json.dumps(meta))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        try:
-            dir_fd = os.open(path.parent, os.O_RDONLY)
-        except OSError:
-            return path
-        try:
-            os.fsync(dir_fd)
-        except OSError:
-            pass
-        finally:
-            os.close(dir_fd)
+        from soccer2d.checkpoint import atomic_savez  # the one atomic writer (lazy: no simulator on import)
+        atomic_savez(path, arrays)
         return path
 
     @classmethod
@@ -265,16 +244,16 @@ class SkillLibrary:
             ``expected_shapes``).
         """
         path = Path(path)
+        from soccer2d.checkpoint import read_npz  # allow_pickle=False, clear errors
+        tables = read_npz(path, "hila skill library (.npz + JSON metadata)")
+        if "metadata" not in tables:
+            raise ValueError(f"{path} is not a hila skill library: no metadata entry")
+        raw = tables.pop("metadata")
         try:
-            with np.load(path, allow_pickle=False) as data:
-                files = set(data.files)
-                if "metadata" not in files:
-                    raise ValueError(f"{path} is not a hila skill library: no metadata entry")
-                meta = json.loads(str(data["metadata"][()]))
-                tables = {k: data[k] for k in files if k != "metadata"}
-        except (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, KeyError) as exc:
-            raise ValueError(f"{path} is not a readable hila skill library (.npz + JSON "
-                             f"metadata): {exc}") from exc
+            meta = json.loads(str(raw[()]))
+        except (ValueError, IndexError) as exc:
+            raise ValueError(f"{path} is not a readable hila skill library: its metadata is "
+                             f"not JSON text: {exc}") from exc
         if not isinstance(meta, dict) or meta.get("format") != FORMAT_NAME:
             raise ValueError(f"{path}: format must be {FORMAT_NAME!r}, got "
                              f"{meta.get('format') if isinstance(meta, dict) else meta!r}")
@@ -283,14 +262,19 @@ class SkillLibrary:
                              f"(this code reads version {FORMAT_VERSION})")
         lib = cls()
         listed = set()
-        for entry in meta.get("skills", []):
+        skills = meta.get("skills", [])
+        if not isinstance(skills, list) or not all(
+                isinstance(e, dict) and isinstance(e.get("name"), str) for e in skills):
+            raise ValueError(f"{path}: metadata 'skills' must be a list of objects with a "
+                             f"'name' string, got {skills!r}")
+        for entry in skills:
             name = entry.get("name")
             key = f"Q__{name}"
             if key not in tables:
                 raise ValueError(f"{path}: metadata lists skill {name!r} but the file has no "
                                  f"table {key!r}")
             table = tables[key]
-            if list(table.shape) != list(entry.get("shape", [])) or \
+            if not isinstance(entry.get("shape"), list) or list(table.shape) != entry["shape"] or \
                     str(table.dtype) != entry.get("dtype"):
                 raise ValueError(f"{path}: skill {name!r} table is {table.dtype} "
                                  f"{list(table.shape)}, metadata says {entry.get('dtype')} "

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hila.fuzzy import COMPOSITIONS, check_H, check_H_prime
+from hila.fuzzy import COMPOSITIONS, as_float_array, check_H, check_H_prime
 
 __all__ = [
     "interaction_closure",
@@ -108,12 +108,16 @@ def normalize_weights(rho: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray, shape (n,), ``W >= 0``, ``W.sum() == 1``
     """
-    rho = np.asarray(rho, dtype=np.float64)
+    rho = as_float_array(rho, "rho")
     if rho.ndim != 1 or rho.size == 0:
         raise ValueError(f"rho must be a non-empty 1-d array, got shape {rho.shape}")
     if not np.all(np.isfinite(rho)) or rho.min() < 0.0:
         raise ValueError("rho must be finite and non-negative")
-    total = rho.sum()
+    with np.errstate(over="ignore"):
+        total = rho.sum()
+    if not np.isfinite(total):  # the sum of huge finite relevances overflowed: rescale first
+        rho = rho / rho.max()
+        total = rho.sum()
     if total <= 0.0:
         return np.full(rho.shape, 1.0 / rho.size)
     return rho / total
@@ -157,10 +161,16 @@ def effective_rewards(W: np.ndarray, R: float) -> np.ndarray:
     -------
     numpy.ndarray, shape (n,); sums to ``R`` when W is on the simplex
     """
+    if isinstance(R, (bool, np.bool_)) or not isinstance(R, (int, float, np.integer, np.floating)) \
+            and not (isinstance(R, np.ndarray) and R.ndim == 0 and R.dtype.kind in "iuf"):
+        raise TypeError(f"R must be a real number, got {type(R).__name__}")
     R = float(R)
     if not np.isfinite(R):
         raise ValueError(f"R must be a finite number, got {R!r}")
-    return np.asarray(W, dtype=np.float64) * R
+    r = as_float_array(W, "W") * R
+    if not np.all(np.isfinite(r)):
+        raise ValueError("W must be finite weights (on the simplex) and W * R must be finite")
+    return r
 
 
 def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -179,16 +189,24 @@ def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     -------
     numpy.ndarray, shape (T, n)
     """
-    r = np.asarray(rewards, dtype=np.float64)
+    r = as_float_array(rewards, "rewards")
     if r.ndim != 2:
         raise ValueError(f"rewards must have shape (T, n_agents), got {r.shape}")
+    if not np.all(np.isfinite(r)):
+        raise ValueError("rewards must be finite (no NaN or inf)")
+    if isinstance(gamma, (bool, np.bool_)) or not isinstance(gamma, (int, float, np.integer, np.floating)):
+        raise TypeError(f"gamma must be a real number in [0, 1], got {type(gamma).__name__}")
     if not (0.0 <= gamma <= 1.0):
         raise ValueError(f"gamma must be in [0, 1], got {gamma!r}")
     G = np.empty_like(r)
     acc = np.zeros(r.shape[1])
-    for t in range(r.shape[0] - 1, -1, -1):
-        acc = r[t] + gamma * acc
-        G[t] = acc
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(r.shape[0] - 1, -1, -1):
+            acc = r[t] + gamma * acc
+            G[t] = acc
+    if not np.all(np.isfinite(G)):
+        raise ValueError("the discounted returns overflow: rewards must be small enough that "
+                         "their discounted sums stay finite")
     return G
 
 
@@ -214,9 +232,16 @@ def team_objective(W_history: np.ndarray, reward_history: np.ndarray,
     numpy.ndarray, shape (T,)
         ``J(t)`` for every recorded ``t``; ``J[0]`` is the objective from the start.
     """
-    W = np.asarray(W_history, dtype=np.float64)
-    r = np.asarray(reward_history, dtype=np.float64)
+    W = as_float_array(W_history, "W_history")
+    r = as_float_array(reward_history, "reward_history")
     if W.shape != r.shape or W.ndim != 2:
         raise ValueError(f"W_history and reward_history must both have shape (T, n_agents), "
                          f"got {W.shape} and {r.shape}")
-    return (W * discounted_returns(r, gamma)).sum(axis=1)
+    if not np.all(np.isfinite(W)):
+        raise ValueError("W_history must be finite (weights on the simplex)")
+    with np.errstate(over="ignore", invalid="ignore"):
+        J = (W * discounted_returns(r, gamma)).sum(axis=1)
+    if not np.all(np.isfinite(J)):
+        raise ValueError("the team objective overflows: rewards must be finite and small enough "
+                         "that their discounted sums stay finite")
+    return J

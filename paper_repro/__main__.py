@@ -1,4 +1,4 @@
-"""``python -m paper_repro {goalie,passing,table1,all}``: run the reproductions, write ``OUT/``.
+"""``python -m paper_repro {goalie,passing,table1,coordination,all}``: run the reproductions, write ``OUT/``.
 
     python -m paper_repro all --quick                   # <= 2 minutes on 2 cores
     python -m paper_repro all                           # default profile, <= 15 minutes
@@ -25,11 +25,13 @@ from pathlib import Path
 from types import ModuleType
 
 #: The experiments, in the order ``all`` runs them; ``paper_repro.<name>`` each.
-EXPERIMENTS = ("goalie", "passing", "table1")
+EXPERIMENTS = ("goalie", "passing", "table1", "coordination")
 
 #: What every experiment module must expose (see ``paper_repro/__init__.py``).
 REQUIRED = ("NAME", "PROFILES", "runs", "run_one", "summarize", "report_section")
 PROFILE_NAMES = ("quick", "default")
+#: ``--profile`` choices; an experiment without a ``"full"`` profile runs its ``"default"``.
+CLI_PROFILES = ("quick", "default", "full")
 
 
 class ExperimentError(RuntimeError):
@@ -45,7 +47,8 @@ class Options:
     experiment : str
         One of :data:`EXPERIMENTS`, or ``"all"``.
     profile : str
-        ``"quick"`` (``--quick``) or ``"default"``: the key into each ``PROFILES``.
+        ``"quick"`` (``--quick``), ``"default"`` or ``"full"`` (``--profile``): the key into
+        each ``PROFILES`` (``"full"`` falls back to ``"default"`` where there is none).
     out : str
         Output folder ``OUT`` (``--out``, default ``results``).
     backend : str
@@ -115,6 +118,9 @@ def build_parser(experiments: tuple[str, ...] = EXPERIMENTS) -> argparse.Argumen
                              f"{', '.join(experiments)} in that order")
     parser.add_argument("--quick", action="store_true",
                         help="the short profile (<= 2 minutes on 2 cores); the tests run it")
+    parser.add_argument("--profile", choices=CLI_PROFILES, default=None,
+                        help="quick, default (the default) or full (default plus the slow "
+                             "runs, e.g. coordination's PPO; experiments without one run default)")
     parser.add_argument("--out", default="results", metavar="DIR",
                         help="output folder (default: results)")
     parser.add_argument("--backend", choices=("joblib", "dask", "serial"), default="joblib",
@@ -138,7 +144,10 @@ def parse_options(argv: list[str] | None = None) -> Options:
         parser.error(f"--jobs must be a positive number or -1 (all cores), got {args.jobs}")
     if args.scheduler is not None and args.backend != "dask":
         parser.error("--scheduler needs --backend dask")
-    return Options(experiment=args.experiment, profile="quick" if args.quick else "default",
+    if args.quick and args.profile not in (None, "quick"):
+        parser.error(f"--quick contradicts --profile {args.profile}")
+    profile = "quick" if args.quick else (args.profile or "default")
+    return Options(experiment=args.experiment, profile=profile,
                    out=args.out, backend=args.backend, jobs=args.jobs,
                    progress=args.progress, scheduler=args.scheduler)
 
@@ -163,7 +172,8 @@ def run_experiment(module: ModuleType, options: Options) -> dict:
 
     name, out = module.NAME, Path(options.out)
     t0 = time.perf_counter()
-    profile = module.PROFILES[options.profile]
+    key = options.profile if options.profile in module.PROFILES else "default"  # no "full": default
+    profile = module.PROFILES[key]
     runs = module.runs(profile)
     if not isinstance(runs, list) or not all(isinstance(r, Run) for r in runs):
         raise ExperimentError(f"{name}.runs(profile) must return a list of "

@@ -5,27 +5,44 @@ spot; ``x`` runs along the length of the pitch towards the right-hand goal,
 ``y`` across it towards the upper touchline. Team 0 ("left") defends the goal
 at ``x = -length / 2`` and attacks the one at ``x = +length / 2``.
 
-Every field is validated on construction; an unknown key passed through
-:func:`make_config` raises :class:`KeyError` naming the allowed keys.
+Every field is validated on construction (sizes, speeds, radii and ``dt`` lie in
+[:data:`MIN_MAGNITUDE`, :data:`MAX_MAGNITUDE`]; step counts at most :data:`MAX_STEPS`);
+an unknown key passed through :func:`make_config` raises :class:`KeyError`
+naming the allowed keys.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
+import numpy as np
+
+
+#: Upper bound of every length (m), speed (m/s), acceleration, radius and ``dt``:
+#: far beyond any pitch, and small enough that squared distances stay finite.
+MAX_MAGNITUDE = 1e6
+#: Lower bound of the same (strictly positive) quantities: far below any use, and far
+#: enough above the subnormal floats that their ratios stay finite.
+MIN_MAGNITUDE = 1e-9
+#: Upper bound of the step counts (``sliding_stun_steps``, ``kick_cooldown_steps``),
+#: so that they fit the int64 counters of the state.
+MAX_STEPS = 10**9
+
 
 def _positive(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    if not math.isfinite(value) or not MIN_MAGNITUDE <= value <= MAX_MAGNITUDE:
+        raise ValueError(f"{name} must be a finite number in [{MIN_MAGNITUDE:g}, "
+                         f"{MAX_MAGNITUDE:g}], got {value!r}")
 
 
 def _probability(name: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be a number, got {type(value).__name__}")
     if not (0.0 <= value <= 1.0):
         raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
@@ -172,11 +189,13 @@ class PhysicsConfig:
             elif f.name in probs or f.name in decays:
                 _probability(f.name, v)
             elif f.name in ints:
-                if not isinstance(v, int) or isinstance(v, bool) or v < 0:
-                    raise ValueError(f"{f.name} must be an integer >= 0, got {v!r}")
+                if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 0 <= v <= MAX_STEPS:
+                    raise ValueError(f"{f.name} must be an integer in [0, {MAX_STEPS}], got {v!r}")
             elif f.name in {"kick_noise_deg", "loft_steps_per_mps", "ball_stop_speed"}:
-                if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                    raise ValueError(f"{f.name} must be a finite number >= 0, got {v!r}")
+                if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)) \
+                        or not math.isfinite(v) or not 0 <= v <= MAX_MAGNITUDE:
+                    raise ValueError(f"{f.name} must be a finite number in [0, {MAX_MAGNITUDE:g}], "
+                                     f"got {v!r}")
             else:
                 _positive(f.name, v)
         if self.top_speed > self.sprint_top_speed:

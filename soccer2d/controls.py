@@ -106,13 +106,14 @@ def validate_controls(c: object, shape: tuple[int, int], max_kick_speed: float) 
                 raise ValueError(f"Controls.{name} must be finite floats")
         elif a.dtype != np.bool_:
             raise TypeError(f"Controls.{name} must be a bool array, got dtype {a.dtype}")
-    norm = np.sqrt(c.move[..., 0] ** 2 + c.move[..., 1] ** 2)
+    # np.hypot: a subnormal component must not square to zero (a tiny face would pass as "zero").
+    norm = np.hypot(c.move[..., 0], c.move[..., 1])
     if np.any(norm > 1.0 + 1e-9):
         raise ValueError("Controls.move must have norm <= 1 (direction times dash power)")
-    fn = np.sqrt(c.face[..., 0] ** 2 + c.face[..., 1] ** 2)
+    fn = np.hypot(c.face[..., 0], c.face[..., 1])
     if np.any((fn > 0) & (np.abs(fn - 1.0) > 1e-6)):
         raise ValueError("Controls.face must be a unit vector, or zero to keep the facing")
-    kv = np.sqrt(c.kick_vel[..., 0] ** 2 + c.kick_vel[..., 1] ** 2)
+    kv = np.hypot(c.kick_vel[..., 0], c.kick_vel[..., 1])
     if np.any(c.kick & (kv > max_kick_speed + 1e-9)):
         raise ValueError(f"Controls.kick_vel must not exceed max_kick_speed = {max_kick_speed} m/s, "
                          f"got {kv[c.kick].max():.3g}")

@@ -28,7 +28,10 @@ import numpy as np
 from . import observations as obs_mod
 from . import physics, restarts
 from . import rng as rng_mod
+from ._jit import jit
 from .actions import commands, grf
+from .actions.grf import _grf_kernel
+from .bots import _bot_kernel
 from .config import make_config
 from .controls import Controls, as_index, validate_controls
 from .scenarios import SCENARIOS, Scenario, get_scenario, place
@@ -37,6 +40,8 @@ from .state import WorldState
 ACTION_MODES = ("grf", "commands", "skills", "controls")
 REWARD_MODES = ("scoring", "scoring,checkpoints")
 N_CHECKPOINTS = 10
+#: Largest ``time_limit``: the step counters are int64.
+_MAX_TIME_LIMIT = 2**62
 
 
 def _split_kwargs(scenario: str | Scenario, kwargs: dict[str, Any]):
@@ -46,6 +51,150 @@ def _split_kwargs(scenario: str | Scenario, kwargs: dict[str, Any]):
         scen_kw = {k: kwargs.pop(k) for k in list(kwargs) if k in params}
     return scen_kw, kwargs
 
+
+
+@jit
+def _outcome_kernel(ev_int, ev_caught, team, agent_team, end_flags, kickoff_team, step_count,
+                    time_limit, scoring, rewards, terminated, truncated, done):
+    """End of episode and scoring reward of every env after a physics step; True if any ended.
+
+    ``ev_int`` / ``ev_caught``: the buffers of :func:`soccer2d.physics.new_events`.
+    ``end_flags`` (4,) bool: end on a goal, on the ball out, on a catch, on a change of
+    possession (before anyone touched the ball it belongs to ``kickoff_team``).
+    ``truncated`` is the time limit reached without ``terminated``. With ``scoring``,
+    ``rewards`` (B, N) gets +1 where the agent's team scored, -1 where the other did, else 0.
+    """
+    B, N = step_count.shape[0], agent_team.shape[0]
+    any_done = False
+    for b in range(B):
+        goal = ev_int[0, b]
+        term = False
+        if end_flags[0] and goal >= 0:
+            term = True
+        if end_flags[1] and ev_int[1, b] != physics.NO_OUT:
+            term = True
+        if end_flags[2] and ev_caught[b]:
+            term = True
+        if end_flags[3]:
+            w, pt = ev_int[4, b], ev_int[5, b]
+            prev_team = team[pt] if pt >= 0 else kickoff_team
+            if w >= 0 and team[w] != prev_team:
+                term = True
+        trunc = step_count[b] >= time_limit and not term
+        terminated[b] = term
+        truncated[b] = trunc
+        done[b] = term or trunc
+        if term or trunc:
+            any_done = True
+        if scoring:
+            for n in range(N):
+                if goal < 0:
+                    rewards[b, n] = 0.0
+                elif goal == agent_team[n]:
+                    rewards[b, n] = 1.0
+                else:
+                    rewards[b, n] = -1.0
+    return any_done
+
+
+# Segments of the packed constants of :func:`_grf_step_kernel` (see VecEnv._setup_kernels).
+(_F_PRM, _F_GRF, _F_BOT, _F_R, _F_G, _F_SIGN, _F_HOME, _F_BOXLO, _F_BOXHI, _F_DIRS, _F_FLIP,
+ _F_OBS, _NF) = range(13)
+(_I_TEAM, _I_ROLE, _I_CTRL, _I_BOTS, _I_AGENT_TEAM, _I_ACTIVE, _I_SLOT, _I_SCALARS, _NI) = range(9)
+_B_IS_GK, _B_IS_DIR, _B_END, _NB = range(4)
+_HEADER = (_NF + 1) + (_NI + 1) + (_NB + 1)
+
+
+def _pack(segments: list, dtype, base: int = 0) -> tuple[np.ndarray, list[int]]:
+    """Concatenate 1-D segments; return the array and the segment offsets (plus ``base``)."""
+    parts = [np.ascontiguousarray(x, dtype=dtype).ravel() for x in segments]
+    offsets = [base]
+    for x in parts:
+        offsets.append(offsets[-1] + x.size)
+    return np.concatenate(parts) if parts else np.zeros(0, dtype), offsets
+
+
+@jit
+def _seg(a, header, k):
+    """Segment ``k`` of a packed array whose offsets are ``header[k]``, ``header[k + 1]``."""
+    return a[header[k]:header[k + 1]]
+
+
+@jit
+def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air,
+                     last_touch, score, step_count, cooldown, stun, pressure, sticky_dir, sprint,
+                     dribble, keys, counters, cf, cb, fk, ik, bk, ev_int, ev_caught, rewards, flags,
+                     obs, do_outcome, do_obs):
+    """One whole ``grf`` step in one call: the bots', then the agents' controls, the physics,
+    (``do_outcome``) :func:`_outcome_kernel`, (``do_obs``) the ``simple`` observation.
+
+    It only calls the kernels of :mod:`soccer2d.bots`, :mod:`soccer2d.actions.grf`,
+    :mod:`soccer2d.physics` and :mod:`soccer2d.observations` (one copy of every rule). Handing
+    arrays from Python to a compiled function costs about 0.2 us each, so the constants come
+    packed in ``fk`` (float64), ``ik`` (int64, offsets first) and ``bk`` (bool), the controls in
+    ``cf`` (float64 (3, B, P, 2): move, face, kick_vel) and ``cb`` (bool (6, B, P): sprint,
+    dribble, kick, kick_loft, tackle, catch) and the flags in ``flags`` (bool (3, B):
+    terminated, truncated, done).
+    Returns -1 (nothing changed) if an action is outside ``[0, n_actions)``, else 1 if an
+    episode ended (``do_outcome``), else 0.
+    """
+    B, N = actions.shape
+    hf = ik[0:_NF + 1]
+    hi = ik[_NF + 1:_NF + _NI + 2]
+    hb = ik[_NF + _NI + 2:_HEADER]
+    P = pos.shape[1]
+    isc = _seg(ik, hi, _I_SCALARS)
+    n_actions, keeper_strategy, kickoff_team, time_limit, scoring = isc[0], isc[1], isc[2], isc[3], isc[4]
+    for b in range(B):
+        for m in range(N):
+            if actions[b, m] < 0 or actions[b, m] >= n_actions:
+                return -1
+    prm, grf_prm, bot_prm = _seg(fk, hf, _F_PRM), _seg(fk, hf, _F_GRF), _seg(fk, hf, _F_BOT)
+    R, G, sign = _seg(fk, hf, _F_R), _seg(fk, hf, _F_G), _seg(fk, hf, _F_SIGN)
+    home = _seg(fk, hf, _F_HOME).reshape((P, 2))
+    box_x_lo, box_x_hi = _seg(fk, hf, _F_BOXLO), _seg(fk, hf, _F_BOXHI)
+    directions = _seg(fk, hf, _F_DIRS).reshape((-1, 2))
+    team, role, ctrl = _seg(ik, hi, _I_TEAM), _seg(ik, hi, _I_ROLE), _seg(ik, hi, _I_CTRL)
+    bots = _seg(ik, hi, _I_BOTS)
+    is_gk, is_dir = _seg(bk, hb, _B_IS_GK), _seg(bk, hb, _B_IS_DIR)
+    move, face, kick_vel = cf[0], cf[1], cf[2]
+    c_sprint, c_dribble, kick, kick_loft, tackle, catch = cb[0], cb[1], cb[2], cb[3], cb[4], cb[5]
+    if bots.shape[0] > 0:
+        _bot_kernel(bots, bots, keeper_strategy, pos, vel, ball_pos, ball_vel, ball_air,
+                    ball_owner, team, role, sign, home, bot_prm, R, G, move, c_sprint, c_dribble,
+                    face, kick, kick_vel, kick_loft, tackle, catch)
+    for b in range(B):   # the GRF kernel writes kicks only for kick actions: idle them first
+        for m in range(N):
+            n = ctrl[m]
+            kick[b, n] = False
+            kick_loft[b, n] = False
+            kick_vel[b, n, 0], kick_vel[b, n, 1] = 0.0, 0.0
+    _grf_kernel(actions, ctrl, ctrl, pos, vel, facing, sticky_dir, sprint, dribble, team, is_gk,
+                directions, is_dir, grf_prm[0], grf_prm[1], grf_prm[2], grf_prm[3], grf_prm[4],
+                grf_prm[5], move, c_sprint, c_dribble, face, kick, kick_vel, kick_loft, tackle,
+                catch)
+    physics._step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, last_touch,
+                         score, step_count, cooldown, stun, pressure, sprint, dribble, keys,
+                         counters, move, c_sprint, c_dribble, face, kick, kick_vel, kick_loft,
+                         tackle, catch, team, is_gk, box_x_lo, box_x_hi, prm, ev_int[0],
+                         ev_int[1], ev_int[2], ev_caught, ev_int[3], ev_int[4], ev_int[5])
+    ended = 0
+    if do_outcome:
+        if _outcome_kernel(ev_int, ev_caught, team, _seg(ik, hi, _I_AGENT_TEAM),
+                           _seg(bk, hb, _B_END), kickoff_team, step_count, time_limit,
+                           scoring != 0, rewards, flags[0], flags[1], flags[2]):
+            ended = 1
+    if do_obs:
+        osc = _seg(fk, hf, _F_OBS)
+        slot = _seg(ik, hi, _I_SLOT).reshape((N, P))
+        rows = np.arange(B)
+        obs_mod._simple_kernel(pos, vel, ball_pos, ball_vel, ball_owner, team, ctrl, slot,
+                               _seg(ik, hi, _I_ACTIVE), _seg(fk, hf, _F_FLIP), osc[0], osc[1],
+                               rows, obs)
+    return ended
+
+
+_NO_OBS = np.zeros((1, 1, 115), dtype=np.float32)   # placeholder when the step call skips obs
 
 class VecEnv:
     """A batch of soccer envs (see the module docstring).
@@ -98,21 +247,30 @@ class VecEnv:
         else:
             scen = get_scenario(scenario, **scen_kw)
         self.scenario = scen.scaled(self.pitch)
-        if action_mode not in ACTION_MODES:
+        if not isinstance(action_mode, str) or action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
-        if obs not in obs_mod.OBS_NAMES:
+        if not isinstance(obs, str) or obs not in obs_mod.OBS_NAMES:
             raise ValueError(f"obs must be one of {obs_mod.OBS_NAMES}, got {obs!r}")
-        if rewards not in REWARD_MODES:
+        if not isinstance(rewards, str) or rewards not in REWARD_MODES:
             raise ValueError(f"rewards must be one of {REWARD_MODES}, got {rewards!r}")
         if rewards != "scoring" and self.scenario.reward != "scoring":
             raise ValueError(f"checkpoint rewards apply to scoring scenarios, not {self.scenario.name}")
-        if time_limit is not None and (not isinstance(time_limit, (int, np.integer)) or time_limit < 1):
-            raise ValueError(f"time_limit must be an integer >= 1, got {time_limit!r}")
+        if time_limit is not None and (not isinstance(time_limit, (int, np.integer))
+                                       or isinstance(time_limit, bool)
+                                       or not 1 <= time_limit <= _MAX_TIME_LIMIT):
+            raise ValueError(f"time_limit must be an integer in [1, {_MAX_TIME_LIMIT}], "
+                             f"got {time_limit!r}")
+        if seed is not None and (not isinstance(seed, (int, np.integer)) or isinstance(seed, bool)
+                                 or seed < 0):
+            raise ValueError(f"seed must be an integer >= 0 or None, got {seed!r}")
         self.roster = self.scenario.roster()
         P = self.roster.n_players
+        if controlled is not None and (isinstance(controlled, (str, bytes))
+                                       or not hasattr(controlled, "__iter__")):
+            raise TypeError(f"controlled must be a sequence of player indices, got {controlled!r}")
         ctrl = self.scenario.controlled if controlled is None else tuple(controlled)
         for c in ctrl:
-            if not isinstance(c, (int, np.integer)) or not 0 <= c < P:
+            if not isinstance(c, (int, np.integer)) or isinstance(c, bool) or not 0 <= c < P:
                 raise ValueError(f"controlled players must be indices in [0, {P}), got {ctrl!r}")
         if len(set(ctrl)) != len(ctrl):
             raise ValueError(f"controlled players must be distinct, got {ctrl!r}")
@@ -125,6 +283,9 @@ class VecEnv:
         self.n_agents = len(ctrl)
         self.action_mode, self.obs_name, self.rewards = action_mode, obs, rewards
         self.checkpoints = rewards == "scoring,checkpoints"
+        for name, flag in (("academy_rule", academy_rule), ("autoreset", autoreset)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise TypeError(f"{name} must be a bool, got {flag!r}")
         self.academy_rule = bool(academy_rule)
         self.time_limit = int(time_limit if time_limit is not None else self.scenario.time_limit)
         self.autoreset = bool(autoreset)
@@ -147,6 +308,56 @@ class VecEnv:
         self._full = Controls.idle(self.num_envs, P)
         self._reset_seed = seed
         self._needs_reset = True
+        self._setup_kernels()
+
+    def _setup_kernels(self) -> None:
+        """Constants of the one-call step (:func:`_grf_step_kernel`) and :func:`_outcome_kernel`."""
+        from . import skills
+        from .bots import _check_keeper_strategy
+        from .goalkeeping import BISECTOR
+        scen, geo, ph = self.scenario, self.geo, self.physics
+        P = self.roster.n_players
+        self._end_flags = np.array([scen.end_on_goal, scen.end_on_out, scen.end_on_catch,
+                                    scen.end_on_possession_change or self.academy_rule],
+                                   dtype=np.bool_)
+        self._agent_team = np.ascontiguousarray(self.agent_team, dtype=np.int64)
+        # The one-call step covers the grf action mode with at least one agent.
+        self._one_call = self.action_mode == "grf" and self.n_agents > 0
+        if not self._one_call:
+            return
+        A = skills._arrays(geo)
+        ks = _check_keeper_strategy(BISECTOR)
+        bots = np.ascontiguousarray(self.bots, dtype=np.int64)
+        ctrl = np.ascontiguousarray(self.controlled, dtype=np.int64)
+        if bots.size:
+            skills._players_cols(A, bots, P)       # validates the bot players once
+        N = ctrl.size
+        if self._simple is not None:
+            lay = self._simple
+            slot, active, flip, obs_sc = lay.slot, lay.active, lay.flip, [lay.scale, lay.dt]
+        else:   # placeholders (the kernel skips the observation)
+            slot, active, flip, obs_sc = np.zeros((N, P)), np.zeros(N), np.zeros(N), [1.0, 1.0]
+        grf_prm = [geo.pitch.goal_width / 2.0, geo.pitch.half_length, ph.ball_decay, ph.dt,
+                   ph.max_kick_speed, ph.loft_steps_per_mps]
+        f_segments = [geo.params, grf_prm, A.prm, A.R, A.G, A.sign, A.home, geo.box_x_lo,
+                      geo.box_x_hi, grf.DIRECTIONS, flip, obs_sc]
+        i_segments = [geo.team, A.role, ctrl, bots, self._agent_team, active, slot,
+                      [grf.N_ACTIONS, ks, scen.kickoff_team, self.time_limit,
+                       int(scen.reward == "scoring")]]
+        b_segments = [geo.is_gk, grf._IS_DIR, self._end_flags]
+        fk, hf = _pack(f_segments, np.float64)
+        ik_body, hi = _pack(i_segments, np.int64, base=_HEADER)
+        bk, hb = _pack(b_segments, np.bool_)
+        self._fk, self._bk = fk, bk
+        self._ik = np.concatenate([np.array(hf + hi + hb, dtype=np.int64), ik_body])
+        # The agents' and the bots' controls, packed (the fields of self._full are views).
+        B = self.num_envs
+        self._cf = np.zeros((3, B, P, 2))
+        self._cb = np.zeros((6, B, P), dtype=np.bool_)
+        cf, cb = self._cf, self._cb
+        self._full = Controls(move=cf[0], sprint=cb[0], dribble=cb[1], face=cf[1], kick=cb[2],
+                              kick_vel=cf[2], kick_loft=cb[3], tackle=cb[4], catch=cb[5])
+        self._act_shape = (B, N)
 
     # --- spaces ------------------------------------------------------------
     @property
@@ -166,9 +377,12 @@ class VecEnv:
         return obs_mod.TABULAR_SIZE
 
     # --- reset -------------------------------------------------------------
-    def _place(self, mask: np.ndarray) -> None:
+    def _place(self, mask: np.ndarray, idx: Optional[np.ndarray] = None) -> None:
+        """Put the envs of ``mask`` (B,) bool (their indices ``idx``, if known) at the start."""
         s = self.state
-        place(s, self.scenario, mask)
+        if idx is None:
+            idx = np.flatnonzero(mask)
+        place(s, self.scenario, idx)  # integer indices: far cheaper than a mask on big batches
         if self.scenario.randomize is not None:
             # Only the envs being reset draw, so each env's stream is its own.
             counters = s.counters[mask]
@@ -176,8 +390,8 @@ class VecEnv:
             u[mask] = rng_mod.uniform(s.keys[mask], counters, self.scenario.n_random)
             s.counters[mask] = counters
             self.scenario.randomize(s, mask, u, self.pitch)
-        self._claimed[mask] = 0
-        self._done[mask] = False
+        self._claimed[idx] = 0
+        self._done[idx] = False
 
     def reset(self, seed: Optional[int] = None) -> tuple[np.ndarray, dict]:
         """Reset every env. Returns (obs (B, N, ...), info)."""
@@ -229,8 +443,11 @@ class VecEnv:
         return full
 
     def _validate_skills(self, actions: np.ndarray) -> np.ndarray:
-        a = np.asarray(actions)
         shape = (self.num_envs, self.n_agents)
+        try:
+            a = np.asarray(actions)
+        except ValueError as exc:  # a ragged nested sequence
+            raise ValueError(f"skill actions must be a rectangular array of shape {shape}: {exc}") from None
         if a.shape != shape:
             raise ValueError(f"skill actions must have shape {shape}, got {a.shape}")
         if a.dtype.kind not in "iu":
@@ -261,68 +478,102 @@ class VecEnv:
         """
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
-        if not self.autoreset and self._done.any():
+        if not self.autoreset and (self._done[0] if self.num_envs == 1 else self._done.any()):
             raise RuntimeError("some episodes have ended and autoreset is off: call reset()")
         s, scen = self.state, self.scenario
-        c = self._controls(actions)
-        prev_owner = s.ball_owner.copy()
-        ev = physics.step(s, c, self.geo)
-        if scen.outcome is not None:
-            r0, terminated = scen.outcome(s, ev, self.geo, int(self.controlled[0]))
-            rewards = np.broadcast_to(np.asarray(r0, dtype=np.float32)[:, None],
-                                      (self.num_envs, self.n_agents)).copy()
-            terminated = np.asarray(terminated, dtype=bool)
+        B, N = self.num_envs, self.n_agents
+        kind = scen.reward
+        prev_owner = s.ball_owner.copy() if kind == "passing" else s.ball_owner
+        ev_int, ev_caught = physics.new_events(B)
+        own_outcome = scen.outcome is not None
+        rewards = np.empty((B, N), dtype=np.float32)
+        flags = np.empty((3, B), dtype=bool)
+        terminated, truncated, done = flags[0], flags[1], flags[2]
+        obs = None
+        if self._one_call:
+            obs_in_call = self._simple is not None and not scen.restarts
+            obs = np.empty((B, N, 115), dtype=np.float32) if obs_in_call else _NO_OBS
+            ended = self._grf_step(actions, ev_int, ev_caught, not own_outcome, rewards, flags,
+                                   obs_in_call, obs)
+            if not obs_in_call:
+                obs = None
         else:
-            rewards, terminated = self._rewards(ev, prev_owner), self._terminated(ev)
+            c = self._controls(actions)
+            physics._step_kernel(
+                s.pos, s.vel, s.facing, s.ball_pos, s.ball_vel, s.ball_owner, s.ball_air,
+                s.last_touch, s.score, s.step, s.cooldown, s.stun, s.pressure, s.sprint,
+                s.dribble, s.keys, s.counters, c.move, c.sprint, c.dribble, c.face, c.kick,
+                c.kick_vel, c.kick_loft, c.tackle, c.catch, self.geo.team, self.geo.is_gk,
+                self.geo.box_x_lo, self.geo.box_x_hi, self.geo.params, ev_int[0], ev_int[1],
+                ev_int[2], ev_caught, ev_int[3], ev_int[4], ev_int[5])
+            if not own_outcome:
+                ended = _outcome_kernel(ev_int, ev_caught, self.geo.team, self._agent_team,
+                                        self._end_flags, scen.kickoff_team, s.step,
+                                        self.time_limit, kind == "scoring", rewards, terminated,
+                                        truncated, done)
+        # The Events views are built only where a Python rule reads them.
+        ev = physics.events_from(ev_int, ev_caught) if (
+            own_outcome or kind != "scoring" or self.checkpoints or scen.restarts) else None
+        if own_outcome:
+            r0, term = scen.outcome(s, ev, self.geo, int(self.controlled[0]))
+            rewards[:] = np.asarray(r0, dtype=np.float32)[:, None]
+            terminated = np.asarray(term, dtype=bool)
+            truncated = (s.step >= self.time_limit) & ~terminated
+            done = terminated | truncated
+            ended = bool(done.any())
+        elif kind == "scoring":
+            if self.checkpoints:
+                rewards = (rewards + self._checkpoint_reward(ev)).astype(np.float32)
+        else:
+            rewards = self._rewards(ev, prev_owner)
         if scen.restarts:
             restarts.apply(s, ev, self.geo)
-        truncated = (s.step >= self.time_limit) & ~terminated
-        done = terminated | truncated
-        obs = self._observe()
-        info = {"score": s.score.copy(), "goal": ev.goal, "caught": ev.caught, "out": ev.out,
+        if obs is None:
+            obs = self._observe()
+        info = {"score": s.score.copy(), "goal": ev_int[0], "caught": ev_caught, "out": ev_int[1],
                 "done": done}
-        if done.any():
-            info["final_obs"] = obs.copy()
+        if ended:
+            info["final_obs"] = obs
             info["final_score"] = s.score.copy()
-            info["final_state"] = s.take(np.flatnonzero(done))
+            idx = np.flatnonzero(done)
+            info["final_state"] = s.take(idx)
             if self.autoreset:
-                self._place(done)
-                obs = self._observe(reset_mask=done)
+                self._place(done, idx)
+                if self._simple is not None:
+                    # Only the envs that were reset get a new observation.
+                    obs = self._simple(s, out=obs.copy(), rows=idx)
+                else:
+                    obs = self._observe(reset_mask=done)
             else:
+                info["final_obs"] = obs.copy()
                 self._done |= done
         return obs, rewards, terminated, truncated, info
 
-    def _terminated(self, ev: physics.Events) -> np.ndarray:
-        scen = self.scenario
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        if scen.end_on_goal:
-            terminated |= ev.goal >= 0
-        if scen.end_on_out:
-            terminated |= ev.out != physics.NO_OUT
-        if scen.end_on_catch:
-            terminated |= ev.caught
-        if scen.end_on_possession_change or self.academy_rule:
-            team = self.geo.team
-            won = ev.winner >= 0
-            # Before anyone touched the ball, it belongs to the kick-off team.
-            prev_team = np.where(ev.prev_touch >= 0, team[np.maximum(ev.prev_touch, 0)],
-                                 scen.kickoff_team)
-            terminated |= won & (team[np.maximum(ev.winner, 0)] != prev_team)
-        return terminated
+    def _grf_step(self, actions, ev_int, ev_caught, do_outcome, rewards, flags, do_obs,
+                  obs) -> int:
+        """Validate ``grf`` actions and run :func:`_grf_step_kernel`; returns its result."""
+        s = self.state
+        a = actions
+        if not (type(a) is np.ndarray and a.dtype == np.int64 and a.shape == self._act_shape
+                and a.flags.c_contiguous):
+            a = np.ascontiguousarray(grf.validate(actions, self._act_shape))
+        ended = _grf_step_kernel(
+            a, s.pos, s.vel, s.facing, s.ball_pos, s.ball_vel, s.ball_owner, s.ball_air,
+            s.last_touch, s.score, s.step, s.cooldown, s.stun, s.pressure, s.sticky_dir, s.sprint,
+            s.dribble, s.keys, s.counters, self._cf, self._cb, self._fk, self._ik, self._bk,
+            ev_int, ev_caught, rewards, flags, obs, do_outcome, do_obs)
+        if ended < 0:
+            grf.validate(a, self._act_shape)    # raises, naming the allowed values
+            raise AssertionError("unreachable: the kernel refused valid actions")
+        return ended
 
     # --- rewards -----------------------------------------------------------
     def _rewards(self, ev: physics.Events, prev_owner: np.ndarray) -> np.ndarray:
+        """The ``goalie`` and ``passing`` rewards (the scoring reward is :func:`_outcome_kernel`'s)."""
         B, N = self.num_envs, self.n_agents
         kind = self.scenario.reward
         team = self.agent_team[None, :]
-        if kind == "scoring":
-            if not self.checkpoints and ev.goal.max(initial=-1) < 0:
-                return np.zeros((B, N), dtype=np.float32)
-            goal = ev.goal[:, None]
-            r = np.where(goal == team, 1.0, np.where(goal >= 0, -1.0, 0.0))
-            if self.checkpoints:
-                r = r + self._checkpoint_reward(ev)
-        elif kind == "goalie":
+        if kind == "goalie":
             gk_team = self.geo.team[np.maximum(ev.winner, 0)]
             caught = (ev.caught[:, None] & (gk_team[:, None] == team))
             conceded = (ev.goal[:, None] >= 0) & (ev.goal[:, None] != team)

@@ -138,7 +138,12 @@ def decode_commands(a: np.ndarray) -> np.ndarray:
 
 def check_discrete(action: Any, n: np.ndarray, shape: tuple[int, ...], what: str) -> np.ndarray:
     """Validate integer actions of ``shape`` against ``0 <= a < n`` (n broadcast); return int64."""
-    a = np.asarray(action)
+    if not shape and (type(action) is int or type(action) is np.int64) and 0 <= action < n:
+        return np.array(action, dtype=np.int64)     # the common case, without array checks
+    try:
+        a = np.asarray(action)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"{what} must be a rectangular array of shape {shape}: {exc}") from None
     if a.dtype.kind not in "iuf" or a.dtype.kind == "b":
         raise TypeError(f"{what} must be integers of shape {shape}, got dtype {a.dtype}")
     if a.shape != shape:
@@ -149,16 +154,19 @@ def check_discrete(action: Any, n: np.ndarray, shape: tuple[int, ...], what: str
                              f"got {a.tolist()}")
         if np.any(a != np.round(a)):
             raise ValueError(f"{what} must be whole numbers, got {a.tolist()}")
-    a = a.astype(np.int64)
+    # The range is checked before the cast to int64 (a huge float or uint64 would wrap).
     if np.any(a < 0) or np.any(a >= n):
         raise ValueError(f"{what} must be in [0, n) with n = {np.broadcast_to(n, shape).tolist()}, "
                          f"got {a.tolist()}")
-    return a
+    return a.astype(np.int64)
 
 
 def check_box(action: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
     """Validate normalized command actions of ``shape`` in [-1, 1]; return float64."""
-    a = np.asarray(action)
+    try:
+        a = np.asarray(action)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"{what} must be a rectangular array of shape {shape}: {exc}") from None
     if a.dtype.kind not in "iuf" or a.dtype.kind == "b":
         raise TypeError(f"{what} must be numbers in [-1, 1] of shape {shape}, got dtype {a.dtype}")
     if a.shape != shape:
@@ -309,9 +317,15 @@ class Soccer2DEnv(gymnasium.Env):
             self.action_space = (spaces.MultiDiscrete(self._n) if self._centralized
                                  else spaces.Discrete(int(self._n[0])))
         self._seeded = False
+        # The fast path of _to_vec_actions: one player with discrete actions (else 0).
+        self._n0 = (int(self._n[0]) if vec.action_mode != "commands" and not self._centralized
+                    else 0)
 
     # --- helpers --------------------------------------------------------------------------
     def _to_vec_actions(self, action: Any) -> np.ndarray:
+        if (self._n0 and (type(action) is int or type(action) is np.int64)
+                and 0 <= action < self._n0):
+            return np.array([[action]], dtype=np.int64)     # one player, a plain int in range
         vec, N = self.vec, self.vec.n_agents
         shape = (N,) if self._centralized else ()
         if vec.action_mode == "commands":
@@ -341,7 +355,7 @@ class Soccer2DEnv(gymnasium.Env):
         if seed is not None and (not isinstance(seed, (int, np.integer)) or isinstance(seed, bool)
                                  or seed < 0):
             raise ValueError(f"seed must be an integer >= 0 or None, got {seed!r}")
-        super().reset(seed=seed)
+        super().reset(seed=None if seed is None else int(seed))  # gymnasium wants a Python int
         if seed is not None or not self._seeded:
             seed_vec(self.vec, self.np_random)
             self._seeded = True

@@ -42,9 +42,10 @@ def raw(s: WorldState) -> np.ndarray:
 
 @jit
 def _simple_kernel(pos, vel, ball_pos, ball_vel, ball_owner, team, agents, slot, active, flip,
-                   scale, dt, out):
-    B, N, P = pos.shape[0], agents.shape[0], pos.shape[1]
-    for b in range(B):
+                   scale, dt, rows, out):
+    N, P = agents.shape[0], pos.shape[1]
+    for i in range(rows.shape[0]):
+        b = rows[i]
         o = ball_owner[b]
         for n in range(N):
             f = flip[n] * scale
@@ -96,10 +97,24 @@ class SimpleLayout:
             self.active[n] = int(np.flatnonzero(own == a)[0])
         self.team = team
 
-    def __call__(self, s: WorldState) -> np.ndarray:
-        out = np.empty((s.n_envs, self.agents.size, 115), dtype=np.float32)
+        self._all_rows: dict[int, np.ndarray] = {}
+
+    def __call__(self, s: WorldState, out: np.ndarray | None = None,
+                 rows: np.ndarray | None = None) -> np.ndarray:
+        """The observation (B, N, 115) float32 of ``s``.
+
+        With ``out`` (a float32 (B, N, 115) array) only the envs ``rows``
+        (int64 (K,), default all) are written into it, and ``out`` is returned.
+        """
+        B = s.pos.shape[0]
+        if out is None:
+            out = np.empty((B, self.agents.size, 115), dtype=np.float32)
+        if rows is None:
+            rows = self._all_rows.get(B)
+            if rows is None:
+                rows = self._all_rows.setdefault(B, np.arange(B, dtype=np.int64))
         _simple_kernel(s.pos, s.vel, s.ball_pos, s.ball_vel, s.ball_owner, self.team, self.agents,
-                       self.slot, self.active, self.flip, self.scale, self.dt, out)
+                       self.slot, self.active, self.flip, self.scale, self.dt, rows, out)
         return out
 
 

@@ -141,8 +141,9 @@ class Soccer2DParallelEnv(ParallelEnv):
             a = np.stack([check_box(actions[x], (3,), f"the action of {x}") for x in self.agents])
             a = decode_commands(a)[None]
         else:
-            a = np.stack([check_discrete(actions[x], self._n[i], (), f"the action of {x}")
-                          for i, x in enumerate(self.agents)])[None]
+            n = self._n
+            a = np.array([[check_discrete(actions[x], n[i], (), f"the action of {x}")
+                           for i, x in enumerate(self.agents)]], dtype=np.int64)
         obs, rewards, terminated, truncated, info = vec.step(a)
         te, tr = bool(terminated[0]), bool(truncated[0])
         agents = self.agents

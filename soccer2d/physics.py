@@ -36,7 +36,9 @@ One call of :func:`step` advances every env by ``dt`` (0.1 s) in this order:
    With noise on, each contest succeeds with its probability; with noise off
    it succeeds once the player's accumulated pressure (``+p`` per step in
    reach) reaches 1. Among the successful players the nearest wins.
-   A ball won before it reaches a line cancels that goal or out.
+   A ball won before it reaches a line cancels that goal or out; a ball that
+   starts the step beyond a line (won by a player standing beyond it) is out
+   of play where it is, and nobody can win it back.
 
 Player-player collisions are not modelled. Noise comes from the per-env
 counter-based streams of :mod:`soccer2d.rng`, so env ``i`` of a batch is
@@ -250,9 +252,12 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
         L, W = prm[_HL], prm[_HW]
         t_cross = np.inf
         kind = 0  # 1 touchline, 2 right goal line, 3 left goal line
-        if abs(sx) > L or abs(sy) > W:
-            # The path starts beyond a line (a ball won by a player standing
-            # outside the lines): out of play where it is.
+        started_out = abs(bx0) > L or abs(by0) > W
+        if started_out:
+            # The ball starts the step beyond a line (won by a player standing
+            # outside the lines): out of play where it is, even if its owner
+            # turned or kicked it back inside this step.
+            sx, sy = bx0, by0
             t_cross = 0.0
             kind = 2 if sx > L else (3 if sx < -L else 1)
         else:
@@ -312,7 +317,9 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
                     px, py = pos[b, p, 0], pos[b, p, 1]
                     if box_x_lo[p] <= px <= box_x_hi[p] and abs(py) <= prm[_BOXW]:
                         prob = max(prob, prm[_PCATCH])
-            if tp > t_cross:
+            if tp > t_cross or started_out:
+                # Nobody wins a ball after it crossed a line, nor one already beyond
+                # it (else two players beyond a line could tackle it back and forth).
                 prob = 0.0
             if noise:
                 success = _rng.draw(base, p) < prob
@@ -356,17 +363,29 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
         step_count[b] += 1
 
 
+def new_events(n_envs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Uninitialised event buffers of one step: int64 (6, B) and bool (B,).
+
+    Rows of the int buffer, in order: ``goal``, ``out``, ``out_team``,
+    ``kicker``, ``winner``, ``prev_touch``; the bool buffer is ``caught``.
+    Two allocations instead of seven (see :func:`events_from`).
+    """
+    return np.empty((6, n_envs), np.int64), np.empty(n_envs, np.bool_)
+
+
+def events_from(ev_int: np.ndarray, ev_caught: np.ndarray) -> Events:
+    """The :class:`Events` whose fields are views of the buffers of :func:`new_events`."""
+    return Events(goal=ev_int[0], out=ev_int[1], out_team=ev_int[2], caught=ev_caught,
+                  kicker=ev_int[3], winner=ev_int[4], prev_touch=ev_int[5])
+
+
 def step(s: WorldState, c: Controls, geo: Geometry) -> Events:
     """Advance every env of ``s`` by one step in place and report the events."""
-    B = s.pos.shape[0]
-    ev = Events(goal=np.empty(B, np.int64), out=np.empty(B, np.int64),
-                out_team=np.empty(B, np.int64), caught=np.empty(B, np.bool_),
-                kicker=np.empty(B, np.int64), winner=np.empty(B, np.int64),
-                prev_touch=np.empty(B, np.int64))
+    ev_int, ev_caught = new_events(s.pos.shape[0])
     _step_kernel(s.pos, s.vel, s.facing, s.ball_pos, s.ball_vel, s.ball_owner, s.ball_air,
                  s.last_touch, s.score, s.step, s.cooldown, s.stun, s.pressure, s.sprint,
                  s.dribble, s.keys, s.counters, c.move, c.sprint, c.dribble, c.face, c.kick,
                  c.kick_vel, c.kick_loft, c.tackle, c.catch, geo.team, geo.is_gk, geo.box_x_lo,
-                 geo.box_x_hi, geo.params, ev.goal, ev.out, ev.out_team, ev.caught, ev.kicker,
-                 ev.winner, ev.prev_touch)
-    return ev
+                 geo.box_x_hi, geo.params, ev_int[0], ev_int[1], ev_int[2], ev_caught, ev_int[3],
+                 ev_int[4], ev_int[5])
+    return events_from(ev_int, ev_caught)

@@ -116,3 +116,19 @@ def test_one_experiment_writes_its_own_report_beside_the_full_one(fake_registry,
                      "--no-progress"]) == 0
     assert (tmp_path / "report-fake.md").exists() and (tmp_path / "summary-fake.json").exists()
     assert not (tmp_path / "report.md").exists()
+
+
+def test_profile_full_falls_back_to_default_where_an_experiment_has_none(fake_registry, tmp_path,
+                                                                         capsys):
+    assert cli.parse_options(["all", "--profile", "full"]).profile == "full"
+    assert cli.parse_options(["all", "--quick"]).profile == "quick"
+    assert cli.parse_options(["all"]).profile == "default"
+    assert cli.main(["fake", "--profile", "full", "--out", str(tmp_path), "--backend", "serial",
+                     "--no-progress"]) == 0
+    assert "profile 'full'" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary-fake.json").read_text())
+    assert summary["profile"] == "full"
+    assert summary["summaries"]["fake"]["profile"] == fake_experiment.PROFILES["default"]
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["all", "--quick", "--profile", "default"])
+    assert exc.value.code == 2 and "--quick contradicts --profile default" in capsys.readouterr().err

@@ -104,7 +104,10 @@ def common_shape(**arrays: np.ndarray) -> tuple[int, ...]:
 
 
 def reward_batch(name: str, r: object, shape: tuple[int, ...]) -> np.ndarray:
-    arr = np.asarray(r, dtype=np.float64)
+    arr = np.asarray(r)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be real numbers (not bool), got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
     if arr.shape != shape:
         if arr.ndim != 0:
             raise ValueError(f"{name} must be a scalar or have shape {shape}, got {arr.shape}")

@@ -33,6 +33,7 @@ from typing import Union
 
 import numpy as np
 
+from hila.learners._state import Stateful
 from hila.learners._tabular import (
     check_count,
     check_rng,
@@ -182,7 +183,7 @@ def _update_distinct(probs, s, a, r, reward_rate, penalty_rate, renormalise) -> 
     probs[s] = p
 
 
-class LearningAutomaton:
+class LearningAutomaton(Stateful):
     """A table of linear learning automata, one per state (L_R-I or L_R-P).
 
     ``penalty_rate = 0`` gives L_R-I, ``penalty_rate > 0`` gives L_R-P.
@@ -245,3 +246,11 @@ class LearningAutomaton:
             self.probs, state, action, reinforcement, self.reward_rate, self.penalty_rate
         )
         self.n_updates += 1
+
+    # --- state (state_dict / load_state_dict) ------------------------------------------
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        return {"probs": self.probs}
+
+    def _state_config(self) -> dict:
+        return {"shape": list(self.probs.shape), "reward_rate": self.reward_rate,
+                "penalty_rate": self.penalty_rate}

@@ -253,3 +253,16 @@ class DynaQLearner(EpsilonGreedyTable):
         )
         self.n_updates += 1
         return td
+
+    # --- state: Q, the count model, the counters, the rng ------------------------------
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        tables = {"Q": self.Q}
+        tables.update({f"model.{k}": v for k, v in self.model._state_tables().items()})
+        return tables
+
+    def _state_counters(self) -> dict[str, int]:
+        return {"n_updates": self.n_updates, "n_planning_backups": self.n_planning_backups}
+
+    def _state_config(self) -> dict:
+        return {**super()._state_config(), "planning_steps": self.planning_steps,
+                "model_exact": self.model.exact}

@@ -35,7 +35,8 @@ __all__ = [
 
 
 def _check_sizes(action_sizes: Sequence[int]) -> tuple[int, ...]:
-    if isinstance(action_sizes, (int, np.integer)) or len(action_sizes) == 0:
+    if isinstance(action_sizes, (int, np.integer, str, bytes)) or not hasattr(action_sizes, "__len__") \
+            or len(action_sizes) == 0:
         raise ValueError(f"action_sizes must be a non-empty sequence of ints (A_1..A_N), got {action_sizes!r}")
     return tuple(check_count(f"action_sizes[{i}]", n) for i, n in enumerate(action_sizes))
 
@@ -190,3 +191,6 @@ class JointActionQLearner(EpsilonGreedyTable):
         )
         self.n_updates += 1
         return td
+
+    def _state_config(self) -> dict:
+        return {**super()._state_config(), "action_sizes": list(self.action_sizes)}

@@ -29,6 +29,7 @@ from typing import Union
 import numpy as np
 from scipy.optimize import linprog
 
+from hila.learners._state import Stateful, schedule_description
 from hila.learners._tabular import (
     check_count,
     check_real,
@@ -64,15 +65,23 @@ def solve_matrix_game(payoff: np.ndarray) -> tuple[np.ndarray, float]:
     value : float
         ``max_pi min_o pi @ payoff[:, o]``.
     """
-    M = np.asarray(payoff, dtype=np.float64)
+    M = np.asarray(payoff)
+    if M.dtype.kind not in "biuf":
+        raise TypeError(f"payoff must be an array of real numbers, got dtype {M.dtype}")
+    M = M.astype(np.float64, copy=False)
     if M.ndim != 2 or 0 in M.shape:
         raise ValueError(f"payoff must have shape (A, O) with A, O >= 1, got {M.shape}")
     if not np.isfinite(M).all():
         raise ValueError("payoff must be finite")
     n_actions, n_opponent = M.shape
+    # The maximin strategy does not change with the scale of the payoffs; HiGHS treats
+    # entries above 1e20 as infinite and drops those below 1e-9, so extreme payoffs are
+    # rescaled to max |payoff| = 1 for the LP (the value is computed on the original M).
+    scale = float(np.abs(M).max())
+    M_lp = M / scale if scale > 0.0 and not 1e-3 <= scale <= 1e3 else M
     c = np.zeros(n_actions + 1)
     c[-1] = -1.0
-    A_ub = np.hstack([-M.T, np.ones((n_opponent, 1))])
+    A_ub = np.hstack([-M_lp.T, np.ones((n_opponent, 1))])
     b_ub = np.zeros(n_opponent)
     A_eq = np.ones((1, n_actions + 1))
     A_eq[0, -1] = 0.0
@@ -158,7 +167,7 @@ def minimax_q_update(
     return float(td[0]) if not shape else td
 
 
-class MinimaxQLearner:
+class MinimaxQLearner(Stateful):
     """Minimax-Q learner for two-player zero-sum games (Littman 1994).
 
     Parameters
@@ -235,3 +244,11 @@ class MinimaxQLearner:
         )
         self.n_updates += 1
         return td
+
+    # --- state (state_dict / load_state_dict) ------------------------------------------
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        return {"Q": self.Q, "V": self.V, "pi": self.pi}
+
+    def _state_config(self) -> dict:
+        return {"shape": list(self.Q.shape), "alpha": self.alpha, "gamma": self.gamma,
+                "epsilon": schedule_description(self.epsilon)}

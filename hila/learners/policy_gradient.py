@@ -18,6 +18,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from hila.learners._state import Stateful
 from hila.learners._tabular import (
     check_count,
     check_rng,
@@ -111,7 +112,7 @@ def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return returns
 
 
-class SoftmaxPolicyGradient:
+class SoftmaxPolicyGradient(Stateful):
     """Tabular softmax policy trained by REINFORCE (Williams 1992).
 
     Parameters
@@ -148,7 +149,8 @@ class SoftmaxPolicyGradient:
     ) -> None:
         n_states = check_count("n_states", n_states)
         n_actions = check_count("n_actions", n_actions)
-        if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0 < alpha < np.inf:
+        if isinstance(alpha, (bool, np.bool_)) or not isinstance(alpha, (int, float, np.integer, np.floating)) \
+                or not 0 < alpha < np.inf:
             raise ValueError(f"alpha must be a finite number > 0, got {alpha!r}")
         self.alpha = float(alpha)
         self.gamma = check_unit("gamma", gamma)
@@ -218,3 +220,11 @@ class SoftmaxPolicyGradient:
             np.add.at(self.baseline, s, self.baseline_rate * advantage)
         self.n_updates += 1
         return returns
+
+    # --- state (state_dict / load_state_dict) ------------------------------------------
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        return {"theta": self.theta, "baseline": self.baseline}
+
+    def _state_config(self) -> dict:
+        return {"shape": list(self.theta.shape), "alpha": self.alpha, "gamma": self.gamma,
+                "baseline_rate": self.baseline_rate}

@@ -23,6 +23,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from hila.learners._state import Stateful
 from hila.learners._tabular import (
     check_count,
     common_shape,
@@ -34,7 +35,7 @@ from hila.learners._tabular import (
 __all__ = ["TransitionModel", "TransitionCounts"]
 
 
-class TransitionModel:
+class TransitionModel(Stateful):
     """Count-based (or exact) model of ``P(s' | s, a)`` and ``R(s, a)``.
 
     Parameters
@@ -210,6 +211,22 @@ class TransitionModel:
         if self.exact:
             return self._select(self._exact_R, s, a).copy()
         return self._relative(self._select(self.reward_sum, s, a), s, a)
+
+    # --- state (state_dict / load_state_dict): the counts; an exact model has none ----
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        if self.exact:
+            return {}
+        return {"counts": self.counts, "terminal_counts": self.terminal_counts,
+                "reward_sum": self.reward_sum, "visits": self._visits}
+
+    def _state_counters(self) -> dict[str, int]:
+        return {}
+
+    def _state_config(self) -> dict:
+        return {"n_states": self.n_states, "n_actions": self.n_actions, "exact": self.exact}
+
+    def _state_rng(self):
+        return None
 
 
 TransitionCounts = TransitionModel

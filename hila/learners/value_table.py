@@ -3,7 +3,9 @@
 :class:`EpsilonGreedyTable` is the one shared piece of Q-learning, SARSA,
 Dyna-Q and the joint-action learner: it validates the hyper-parameters, owns
 ``Q`` (S, A), ``n_updates`` and the Generator, and acts epsilon-greedily.
-Each learner adds only its own ``update`` rule.
+Each learner adds only its own ``update`` rule. ``state_dict()`` /
+``load_state_dict()`` (:class:`~hila.learners._state.Stateful`) save and restore
+``Q``, the counters and the Generator's state.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from typing import Union
 
 import numpy as np
 
+from hila.learners._state import Stateful, schedule_description
 from hila.learners._tabular import check_count, check_real, check_rng, check_step_size, check_unit, state_rows
 from hila.schedules import Schedule, as_schedule
 from hila.selection import epsilon_greedy
@@ -19,12 +22,14 @@ from hila.selection import epsilon_greedy
 
 def check_hyperparameters(alpha: float, gamma: float, epsilon: Union[float, Schedule],
                           rng: np.random.Generator):
-    """Validate (alpha in (0, 1], gamma in [0, 1], epsilon or a schedule, a Generator)."""
+    """Validate (alpha in (0, 1], gamma in [0, 1], epsilon in [0, 1] or a schedule, a Generator)."""
+    if not callable(epsilon):
+        check_unit("epsilon", epsilon)  # a probability (a schedule is checked when evaluated)
     return (check_step_size("alpha", alpha), check_unit("gamma", gamma),
             as_schedule(epsilon, "epsilon"), check_rng(rng))
 
 
-class EpsilonGreedyTable:
+class EpsilonGreedyTable(Stateful):
     """A table ``Q`` (S, A) with epsilon-greedy acting.
 
     Parameters
@@ -60,3 +65,11 @@ class EpsilonGreedyTable:
         """
         epsilon = self.epsilon(self.n_updates) if explore else 0.0
         return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
+
+    # --- state (hila.learners._state.Stateful) ----------------------------------------
+    def _state_tables(self) -> dict[str, np.ndarray]:
+        return {"Q": self.Q}
+
+    def _state_config(self) -> dict:
+        return {"shape": list(self.Q.shape), "alpha": self.alpha, "gamma": self.gamma,
+                "epsilon": schedule_description(self.epsilon)}

@@ -43,7 +43,10 @@ _ARG_RANGES = {
 
 def validate(actions: np.ndarray, shape: tuple[int, int], s: WorldState, geo: Geometry) -> np.ndarray:
     """Check a (B, N, 3) command array against the table above; return it as float64."""
-    a = np.asarray(actions)
+    try:
+        a = np.asarray(actions)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"commands must be a rectangular array of shape {shape + (3,)}: {exc}") from None
     if a.shape != shape + (3,):
         raise ValueError(f"commands must have shape {shape + (3,)} (envs, players, "
                          f"[command, arg1, arg2]), got {a.shape}")

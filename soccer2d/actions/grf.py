@@ -48,14 +48,16 @@ _IS_DIR[1:9] = True
 
 def validate(actions: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """Check a (B, N) integer array of GRF actions; return it as int64."""
-    a = np.asarray(actions)
+    try:
+        a = np.asarray(actions)
+    except ValueError as exc:  # a ragged nested sequence
+        raise ValueError(f"GRF actions must be a rectangular array of shape {shape}: {exc}") from None
     if a.shape != shape:
         raise ValueError(f"GRF actions must have shape {shape} (envs, controlled players), "
                          f"got {a.shape}")
     if a.dtype.kind not in "iu":
-        if a.dtype.kind == "f" and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
-            a = a.astype(np.int64)
-        else:
+        # Whole-number floats are accepted; the range is checked before the cast to int64.
+        if not (a.dtype.kind == "f" and np.all(np.isfinite(a)) and np.all(a == np.round(a))):
             raise TypeError(f"GRF actions must be integers in [0, {N_ACTIONS - 1}], "
                             f"got dtype {a.dtype}")
     if a.size and (a.min() < 0 or a.max() >= N_ACTIONS):

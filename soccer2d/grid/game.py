@@ -277,8 +277,11 @@ class GridSoccer:
                 )
             if np.any((new < 0) | (new >= self.n_states)):
                 raise ValueError(f"states must be in 0..{self.n_states - 1}")
+        if seed is not None and (not isinstance(seed, (int, np.integer)) or isinstance(seed, bool)
+                                 or seed < 0):
+            raise ValueError(f"seed must be an integer >= 0 or None, got {seed!r}")
         if seed is not None or self._rng is None:
-            self._rng = np.random.default_rng(seed)
+            self._rng = np.random.default_rng(None if seed is None else int(seed))
         if states is None:
             coin = self._rng.integers(0, self._n_players, size=self.num_envs)
             new = self.rules.start_states[coin]
@@ -297,7 +300,11 @@ class GridSoccer:
             self._squares, self._holder = decode_squares(states, self.rules)
 
     def _check_actions(self, actions: Any) -> np.ndarray:
-        a = np.asarray(actions)
+        try:
+            a = np.asarray(actions)
+        except ValueError as exc:  # a ragged nested sequence
+            raise ValueError(f"actions must be a rectangular integer array of shape "
+                             f"({self.num_envs}, {self._n_players}): {exc}") from None
         if a.shape != (self.num_envs, self._n_players):
             raise ValueError(
                 f"actions must have shape (num_envs, 2 * team_size) = "

@@ -10,6 +10,8 @@ agents; pass ``controlled=`` to :func:`soccer2d.make_vec` to plug in others
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..state import DEFENDER, FORWARD, GOALKEEPER, MIDFIELDER
 from .base import PlayerSpec, Scenario
 
@@ -25,11 +27,12 @@ FORMATION_442 = (
 
 
 def full_match(length_steps: int = 3000) -> Scenario:
-    if not isinstance(length_steps, int) or isinstance(length_steps, bool) or length_steps < 1:
-        raise ValueError(f"length_steps must be an integer >= 1, got {length_steps!r}")
+    if not isinstance(length_steps, (int, np.integer)) or isinstance(length_steps, bool) \
+            or not 1 <= length_steps <= 2**62:
+        raise ValueError(f"length_steps must be an integer in [1, 2**62], got {length_steps!r}")
     left = tuple(PlayerSpec(0, r, x, y, n) for r, x, y, n in FORMATION_442)
     # The right team mirrors the left; its forwards wait outside the centre circle.
     right = tuple(PlayerSpec(1, r, 10.0 if r == FORWARD else -x, -y, n)
                   for r, x, y, n in FORMATION_442)
     return Scenario("full_match", left + right, controlled=tuple(range(11)), ball_owner=9,
-                    time_limit=length_steps, end_on_goal=False, end_on_out=False, restarts=True)
+                    time_limit=int(length_steps), end_on_goal=False, end_on_out=False, restarts=True)

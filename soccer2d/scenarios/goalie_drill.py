@@ -19,7 +19,8 @@ from .base import PlayerSpec, Scenario
 
 
 def goalie_drill(n_forwards: int = 1) -> Scenario:
-    if not isinstance(n_forwards, (int, np.integer)) or not 1 <= n_forwards <= 5:
+    if not isinstance(n_forwards, (int, np.integer)) or isinstance(n_forwards, bool) \
+            or not 1 <= n_forwards <= 5:
         raise ValueError(f"n_forwards must be an integer in 1..5, got {n_forwards!r}")
     k = int(n_forwards)
     forwards = tuple(PlayerSpec(0, FORWARD, 30.0, 10.0 * (i - (k - 1) / 2), f"F{i + 1}")

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Install VMAS (football) with the CPU build of torch 2.13.0 (the wheel is on disk, found through pip's find-links)
+# in benchmarks/peers/vmas/venv. Uses only package registries.
+# Idempotent: an existing venv is reused and pip skips what is installed.
+# Python: $PEER_PYTHON if set, else python3 on PATH.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+venv="$here/vmas/venv"
+python="${PEER_PYTHON:-python3}"
+
+mkdir -p "$here/vmas"
+if [ ! -x "$venv/bin/python" ]; then
+    "$python" -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --upgrade pip
+"$venv/bin/python" -m pip install numpy "torch==2.13.0" vmas
+"$venv/bin/python" -c "import torch, vmas; print('vmas: imports')"

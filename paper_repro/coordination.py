@@ -1,0 +1,155 @@
+"""The coordination paper's drills: four control modes, tabular (and PPO) learners, curves and tables.
+
+    python -m paper_repro coordination [--quick | --profile full]
+
+Paper ("Coordination between Deep RL Agents for Virtual Football", Methodology, Results,
+Appendix): 1, 2 or 3 attackers against a centre-back and a keeper; the attackers are N
+agents trained concurrently, N agents trained alone beside bots and evaluated together,
+or one centralized agent over the joint action; PPO2 on the minimap. Its conclusions:
+concurrent agents are the most stable, the centralized agent is slow to stabilize, the
+independently trained agents vary most when evaluated together.
+
+One run = (drill, mode, learner, obs, seed) -> a record (:mod:`paper_repro.coordination_trial`):
+the training curve, the 200-episode evaluation of the team together, the throughput.
+Baseline runs evaluate a uniformly random team and soccer2d's bots on the same episodes.
+:func:`summarize` writes the figures and CSVs and tests the conclusions
+(:mod:`paper_repro.coordination_report`, :mod:`paper_repro.coordination_metrics`).
+
+Profiles (``PROFILES``):
+
+``seeds``
+    Seeds per (drill, mode, learner): ``0 .. seeds - 1``.
+``drills``, ``modes``
+    The academy drills and :data:`hila.coordination.MODES` run.
+``drill_modes``
+    Per-drill override of ``modes``: with one attacker every mode is the same single agent
+    on its own state (the paper: "all of these reduce to a single agent"), so academy_1_vs_1
+    runs ``concurrent`` only (``tests/test_coordination_repro.py`` checks the modes agree).
+``learners``
+    Tabular learners (``"q"``, ``"sarsa"``) on the ``tabular`` observation.
+``timesteps``
+    Training timesteps per drill (per agent for ``independent_with_bots``).
+``n_envs``
+    Envs stepped side by side.
+``alpha``, ``gamma``, ``initial_value``
+    Tabular step size, discount (the paper's 0.993) and initial Q (-1: an untried action
+    is not preferred to a tried one, as the drills' returns are mostly -1 early on).
+``epsilon_start``, ``epsilon_end``, ``epsilon_fraction``
+    Epsilon falls linearly from start to end over that fraction of the batched steps.
+``rewards``
+    Training reward of the tabular runs (``"scoring,checkpoints"``: GRF's checkpoint
+    reward, the paper's "gains reward as it advances the ball").
+``curve_points``, ``smooth``, ``tail``, ``tol``, ``threshold``
+    Curve windows; the metrics' smoothing (curve points), last-window fraction,
+    stabilization tolerance and the 0.5 threshold (:mod:`paper_repro.coordination_metrics`).
+``eval_episodes``, ``eval_seed``
+    The evaluation (200 episodes, env seeds ``eval_seed + e``).
+``partial``
+    Also evaluate the 3v1 independent agents in the paper's pairs (Tables 3, 4).
+``baseline_seeds``
+    Seeds of the random-team baseline (the bots baseline is deterministic: one run).
+``ppo``
+    ``None``, or the PPO runs (``full`` only): ``drills``, ``modes``, ``obs``,
+    ``timesteps`` (per drill), ``n_envs``, ``seeds``, ``curve_points``, ``ppo_kwargs``
+    (passed to :func:`hila.coordination.ppo.train_ppo`; ``{}`` = its defaults, the
+    paper's Table 1).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hila.coordination import MODES
+from paper_repro.coordination_report import (
+    plot_curves,
+    render_section,
+    summarize_groups,
+    verdicts,
+    write_csvs,
+)
+from paper_repro.coordination_trial import DRILLS, run_trial
+from paper_repro.runner import Run
+
+NAME = "coordination"
+
+_TABULAR = {"learners": ["q"], "alpha": 0.3, "gamma": 0.993, "initial_value": -1.0,
+            "epsilon_start": 0.5, "epsilon_end": 0.01, "epsilon_fraction": 0.6,
+            "rewards": "scoring,checkpoints", "eval_episodes": 200, "eval_seed": 1_000_000,
+            "smooth": 3, "tail": 0.2, "tol": 0.1, "threshold": 0.5, "partial": True,
+            "drills": list(DRILLS), "modes": list(MODES), "drill_modes": {"academy_1_vs_1": ["concurrent"]}}
+PROFILES: dict[str, dict] = {
+    "quick": {**_TABULAR, "seeds": 2, "baseline_seeds": 2, "n_envs": 32, "curve_points": 10,
+              "timesteps": {"academy_1_vs_1": 100_000, "academy_2_vs_1": 60_000,
+                            "academy_3_vs_1": 30_000}, "ppo": None},
+    "default": {**_TABULAR, "seeds": 5, "baseline_seeds": 5, "n_envs": 64, "curve_points": 40,
+                "timesteps": {"academy_1_vs_1": 400_000, "academy_2_vs_1": 300_000,
+                              "academy_3_vs_1": 150_000}, "ppo": None},
+}
+PROFILES["full"] = {**PROFILES["default"],
+                    "ppo": {"drills": list(DRILLS), "modes": list(MODES), "obs": ["simple"], "seeds": 5,
+                            "n_envs": 8, "curve_points": 20, "ppo_kwargs": {},
+                            "timesteps": {"academy_1_vs_1": 80_000, "academy_2_vs_1": 60_000,
+                                          "academy_3_vs_1": 60_000}}}
+
+_TABULAR_KEYS = ("alpha", "gamma", "initial_value", "epsilon_start", "epsilon_end", "epsilon_fraction",
+                 "rewards", "n_envs", "curve_points", "eval_episodes", "eval_seed", "partial")
+
+
+def runs(profile: dict) -> list[Run]:
+    """Tabular runs (learner, drill, mode, seed), the baselines, then the PPO runs if any."""
+    out = []
+    base = {k: profile[k] for k in _TABULAR_KEYS}
+    for learner in profile["learners"]:
+        for drill in profile["drills"]:
+            for mode in profile.get("drill_modes", {}).get(drill, profile["modes"]):
+                config = {**base, "drill": drill, "mode": mode, "learner": learner, "obs": "tabular",
+                          "timesteps": int(profile["timesteps"][drill])}
+                out += [Run(NAME, config, s) for s in range(int(profile["seeds"]))]
+    ev = {"eval_episodes": profile["eval_episodes"], "eval_seed": profile["eval_seed"], "mode": "baseline",
+          "obs": "tabular"}
+    for drill in profile["drills"]:
+        out += [Run(NAME, {**ev, "drill": drill, "learner": "random"}, s)
+                for s in range(int(profile["baseline_seeds"]))]
+        out.append(Run(NAME, {**ev, "drill": drill, "learner": "bots"}, 0))
+    ppo = profile.get("ppo")
+    if ppo:
+        for obs in ppo["obs"]:
+            for drill in ppo["drills"]:
+                for mode in profile.get("drill_modes", {}).get(drill, ppo["modes"]):
+                    config = {"drill": drill, "mode": mode, "learner": "ppo", "obs": obs,
+                              "timesteps": int(ppo["timesteps"][drill]), "n_envs": ppo["n_envs"],
+                              "curve_points": ppo["curve_points"], "eval_episodes": profile["eval_episodes"],
+                              "ppo_kwargs": ppo["ppo_kwargs"]}
+                    out += [Run(NAME, config, s) for s in range(int(ppo["seeds"]))]
+    return out
+
+
+def run_one(config: dict, seed: int) -> dict:
+    """One run's record (:func:`paper_repro.coordination_trial.run_trial`)."""
+    return run_trial(config, seed)
+
+
+def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
+    """Write the curves figure(s) and three CSVs to ``out_dir``; return the summary.
+
+    ``results`` are in the order of ``runs(profile)``.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    configs = [r.config for r in runs(profile)]
+    if len(configs) != len(results):
+        raise ValueError(f"summarize got {len(results)} results for {len(configs)} runs of this profile")
+    groups, baselines = summarize_groups(zip(configs, results), k=int(profile["smooth"]),
+                                         threshold=float(profile["threshold"]),
+                                         fraction=float(profile["tail"]), tol=float(profile["tol"]))
+    csvs = write_csvs(groups, baselines, out_dir)
+    figures = plot_curves(groups, baselines, out_dir, float(profile["threshold"]))
+    return {"drills": profile["drills"], "modes": profile["modes"], "groups": groups,
+            "baselines": baselines, "verdicts": verdicts(groups), "figures": figures, "csv": csvs,
+            "definitions": {k: profile[k] for k in ("smooth", "tail", "tol", "threshold", "curve_points",
+                                                    "eval_episodes", "rewards")}}
+
+
+def report_section(summary: dict) -> str:
+    """Markdown: the paper's numbers beside ours and the verdicts on its conclusions."""
+    return render_section(summary)

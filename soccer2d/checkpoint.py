@@ -1,0 +1,524 @@
+"""Checkpoint files: one atomic ``.npz`` writer and a validating reader, plus env state.
+
+Every checkpoint of this project (soccer2d envs, hila learners and HILA cycles,
+the skill library of :mod:`hila.layers`) is written by :func:`atomic_savez` and
+read by :func:`read_npz`; ``hila`` builds on this module (``soccer2d`` never
+imports ``hila``). The full description is in ``docs/checkpoints.md``.
+
+Writing (:func:`atomic_savez`)
+------------------------------
+The arrays go to a temporary file in the destination's directory, which is
+flushed and ``fsync``'ed, renamed over the destination with ``os.replace``
+(atomic on POSIX and Windows), and the directory is ``fsync``'ed so the rename
+itself survives a power cut. A process killed at any moment leaves either the
+old file or the new one, never a partial file (at worst a stray
+``.<name>.*.tmp`` next to it, which no reader looks at).
+
+Reading (:func:`read_npz`)
+--------------------------
+``np.load(..., allow_pickle=False)``: an object array (which would need
+pickle) is refused with a ``ValueError``, never unpickled. A file that is not
+a readable zip of ``.npy`` entries (truncated, corrupted, not an npz) raises a
+``ValueError`` naming the file.
+
+The checkpoint format (:func:`save` / :func:`load`)
+----------------------------------------------------
+An ``.npz`` whose entry ``__header__`` is a 0-d unicode array holding JSON::
+
+    {"format": "<name>", "version": <int>,
+     "arrays": {"<entry>": {"shape": [...], "dtype": "<numpy dtype str>"}, ...},
+     "meta": {...JSON-able scalars: counters, rng states, configuration...}}
+
+and one entry per array listed in ``"arrays"`` (and no other). :func:`load`
+checks the format name, the version, that every listed array is present with
+the listed shape and dtype, that no unlisted entry is present, and (when the
+caller says what it expects) the shapes and dtypes it expects. Every mismatch
+raises ``ValueError`` with what was expected and what was found.
+
+Env state (:func:`env_state` / :func:`set_env_state`, :func:`save_env` / :func:`load_env`)
+-------------------------------------------------------------------------------------------
+A :class:`~soccer2d.env.VecEnv` is fully described by its construction
+arguments plus:
+
+==================  ========================  ==========================================
+entry               shape / type              meaning
+==================  ========================  ==========================================
+``state.<field>``   see :mod:`soccer2d.state` every field of the WorldState, including
+                                              the per-env random ``keys`` and ``counters``
+``claimed``         int64 (B, 2)              checkpoints claimed (checkpoint rewards)
+``done``            bool (B,)                 envs ended with autoreset off
+``stack``           uint8 (B, N, H, W, 16)    minimap frame stack (only if it exists)
+meta ``reset_seed``  int or null              seed the next ``reset()`` will use
+meta ``needs_reset`` bool                     ``step`` refuses until ``reset()``
+meta ``config``     dict                      scenario, num_envs, players, controlled,
+                                              action_mode, obs, rewards, academy_rule,
+                                              time_limit, autoreset (checked on load)
+==================  ========================  ==========================================
+
+Loading into an env whose configuration differs raises ``ValueError`` naming the
+differing fields. Build the env with the same arguments, then load: the
+continued trajectory is the uninterrupted one, byte for byte (tested).
+The Gymnasium env (:class:`~soccer2d.gym_env.Soccer2DEnv`) and the PettingZoo
+env (:class:`~soccer2d.pettingzoo_env.Soccer2DParallelEnv`) are saved the same
+way: their VecEnv's entries, plus meta ``wrapper`` (``"gymnasium"`` /
+``"pettingzoo"``) and ``wrapper_state``: ``np_random`` (its bit generator state,
+or null before the first reset) and ``seeded`` (Gymnasium) or the live
+``agents`` (PettingZoo).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import tempfile
+import tokenize
+import zipfile
+import zlib
+from dataclasses import fields
+from pathlib import Path
+from typing import Any, Mapping, Optional
+
+import numpy as np
+
+from .state import WorldState
+
+__all__ = [
+    "HEADER_KEY",
+    "ENV_FORMAT",
+    "ENV_VERSION",
+    "atomic_savez",
+    "read_npz",
+    "save",
+    "load",
+    "generator_state",
+    "set_generator_state",
+    "env_state",
+    "set_env_state",
+    "save_env",
+    "load_env",
+]
+
+HEADER_KEY = "__header__"
+ENV_FORMAT = "soccer2d.vec_env"
+ENV_VERSION = 1
+
+#: What zipfile / numpy raise on damaged archives (flag bits flipped by corruption give
+#: NotImplementedError "compressed patched data" or RuntimeError "encrypted", for example).
+_READ_ERRORS = (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, KeyError,
+                UnicodeDecodeError, NotImplementedError, RuntimeError, OverflowError,
+                struct.error, MemoryError,
+                SyntaxError, tokenize.TokenError)  # a damaged .npy header fails numpy's parser
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # e.g. Windows cannot open a directory; the rename is still atomic
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def atomic_savez(path: str | os.PathLike, arrays: Mapping[str, np.ndarray]) -> Path:
+    """Write ``arrays`` to the ``.npz`` file ``path`` atomically (see the module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; must end in ``.npz``. Its directory is created if needed.
+    arrays : mapping str -> numpy.ndarray
+        Entries of the file. Object arrays are refused (they would need pickle).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise ValueError(f"checkpoints are .npz files, got {path.name!r}")
+    arrays = {str(k): np.asarray(v) for k, v in arrays.items()}
+    for name, arr in arrays.items():
+        if arr.dtype.hasobject:
+            raise TypeError(f"array {name!r} has dtype object, which needs pickle to store; "
+                            "only numeric, bool and string arrays are allowed")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(path.parent)
+    return path
+
+
+def read_npz(path: str | os.PathLike, what: str = "checkpoint") -> dict[str, np.ndarray]:
+    """Every entry of the ``.npz`` file ``path``, read with ``allow_pickle=False``.
+
+    Parameters
+    ----------
+    path : path-like
+    what : str
+        What the file should be, for the error message.
+
+    Returns
+    -------
+    dict str -> numpy.ndarray
+
+    Raises
+    ------
+    ValueError
+        The file is missing, truncated, corrupted, not an npz, or holds an
+        object array (refused: it would need pickle).
+    """
+    path = Path(path)
+    try:
+        data = np.load(path, allow_pickle=False)
+        if not hasattr(data, "files"):
+            raise ValueError("it is a single .npy array, not an .npz archive")
+        with data:
+            return {k: data[k] for k in data.files}
+    except _READ_ERRORS as exc:
+        raise ValueError(f"{path} is not a readable {what} (.npz read with allow_pickle=False): "
+                         f"{type(exc).__name__}: {exc}") from exc
+
+
+def _describe(arr: np.ndarray) -> dict[str, Any]:
+    return {"shape": list(arr.shape), "dtype": arr.dtype.str}
+
+
+def save(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], *, format: str,
+         version: int, meta: Optional[Mapping[str, Any]] = None) -> Path:
+    """Write a checkpoint: ``arrays`` plus a JSON header (see the module docstring).
+
+    Parameters
+    ----------
+    path : path-like, ``.npz``
+    arrays : mapping str -> numpy.ndarray
+        Names must not be ``"__header__"``.
+    format : str
+        Format name, e.g. ``"soccer2d.vec_env"``.
+    version : int
+        Format version.
+    meta : mapping, optional
+        JSON-able data (no NaN / infinity).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if HEADER_KEY in arrays:
+        raise ValueError(f"{HEADER_KEY!r} is reserved for the checkpoint header")
+    arrays = {str(k): np.asarray(v) for k, v in arrays.items()}
+    header = {"format": str(format), "version": int(version),
+              "arrays": {k: _describe(v) for k, v in arrays.items()},
+              "meta": dict(meta or {})}
+    try:
+        text = json.dumps(header, allow_nan=False, sort_keys=True)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"checkpoint meta must be JSON-able (no NaN / inf): {exc}") from exc
+    return atomic_savez(path, {**arrays, HEADER_KEY: np.array(text)})
+
+
+def load(path: str | os.PathLike, *, format: str, version: int,
+         expected: Optional[Mapping[str, tuple[tuple[int, ...], Any]]] = None,
+         ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read and validate a checkpoint written by :func:`save`.
+
+    Parameters
+    ----------
+    path : path-like
+    format : str
+        The format name the file must have.
+    version : int
+        The version the file must have.
+    expected : mapping name -> (shape, dtype), optional
+        Arrays the caller needs, with their shapes and dtypes.
+
+    Returns
+    -------
+    (arrays, meta) : dict str -> numpy.ndarray, dict
+
+    Raises
+    ------
+    ValueError
+        Unreadable file, no header, wrong format or version, an array missing,
+        unlisted, or of another shape or dtype than the header or ``expected`` says.
+    """
+    entries = read_npz(path, f"{format} checkpoint")
+    if HEADER_KEY not in entries:
+        raise ValueError(f"{path} is not a {format} checkpoint: it has no {HEADER_KEY!r} entry "
+                         f"(entries: {sorted(entries)})")
+    raw = entries.pop(HEADER_KEY)
+    if raw.shape != () or raw.dtype.kind != "U":
+        raise ValueError(f"{path}: {HEADER_KEY!r} must be a 0-d unicode array of JSON, got "
+                         f"{raw.dtype} {raw.shape}")
+    try:
+        header = json.loads(str(raw[()]))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: the header is not valid JSON: {exc}") from exc
+    if not isinstance(header, dict):
+        raise ValueError(f"{path}: the header must be a JSON object, got {type(header).__name__}")
+    if header.get("format") != format:
+        raise ValueError(f"{path}: format must be {format!r}, got {header.get('format')!r}")
+    if header.get("version") != version:
+        raise ValueError(f"{path}: format version {header.get('version')!r} is not supported "
+                         f"(this code reads {format} version {version})")
+    listed = header.get("arrays")
+    if not isinstance(listed, dict):
+        raise ValueError(f"{path}: the header must list the arrays as an object")
+    for name, desc in listed.items():
+        if name not in entries:
+            raise ValueError(f"{path}: array {name!r} is listed in the header but missing "
+                             "from the file")
+        got = _describe(entries[name])
+        if not isinstance(desc, dict):
+            raise ValueError(f"{path}: the header must describe array {name!r} as "
+                             f"{{'shape', 'dtype'}}, got {desc!r}")
+        if got != desc:
+            raise ValueError(f"{path}: array {name!r} is {got['dtype']} {got['shape']}, the "
+                             f"header says {desc.get('dtype')} {desc.get('shape')}")
+    unlisted = sorted(set(entries) - set(listed))
+    if unlisted:
+        raise ValueError(f"{path}: arrays {unlisted} are not listed in the header")
+    for name, (shape, dtype) in (expected or {}).items():
+        if name not in entries:
+            raise ValueError(f"{path}: expected an array {name!r}; the file has "
+                             f"{sorted(entries)}")
+        arr, want = entries[name], np.dtype(dtype)
+        if arr.shape != tuple(shape) or arr.dtype != want:
+            raise ValueError(f"{path}: array {name!r} must be {want} of shape {tuple(shape)}, "
+                             f"got {arr.dtype} of shape {arr.shape}")
+    meta = header.get("meta", {})
+    if not isinstance(meta, dict):
+        raise ValueError(f"{path}: the header's meta must be a JSON object")
+    return entries, meta
+
+
+# --- numpy Generators -------------------------------------------------------------------
+
+def generator_state(rng: np.random.Generator) -> dict[str, Any]:
+    """The JSON-able state of a Generator: ``bit_generator.state`` plus the spawn count.
+
+    ``n_children_spawned`` of the seed sequence cannot be set back, so
+    :func:`set_generator_state` checks it instead (a generator that spawned
+    children after the checkpoint cannot be rewound).
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"expected a numpy.random.Generator, got {type(rng).__name__}")
+    seq = getattr(rng.bit_generator, "seed_seq", None)
+    return {"bit_generator": rng.bit_generator.state,
+            "n_children_spawned": int(getattr(seq, "n_children_spawned", 0))}
+
+
+def set_generator_state(rng: np.random.Generator, state: Mapping[str, Any],
+                        name: str = "rng") -> None:
+    """Restore :func:`generator_state` into ``rng`` in place (same bit generator type)."""
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"{name} must be a numpy.random.Generator, got {type(rng).__name__}")
+    if not isinstance(state, Mapping) or "bit_generator" not in state:
+        raise ValueError(f"{name}: a generator state needs a 'bit_generator' entry, got {state!r}")
+    bg = state["bit_generator"]
+    kind = type(rng.bit_generator).__name__
+    if not isinstance(bg, Mapping) or bg.get("bit_generator") != kind:
+        raise ValueError(f"{name}: the saved generator is "
+                         f"{bg.get('bit_generator') if isinstance(bg, Mapping) else bg!r}, "
+                         f"this one is {kind}")
+    seq = getattr(rng.bit_generator, "seed_seq", None)
+    spawned = int(getattr(seq, "n_children_spawned", 0))
+    saved_spawned = state.get("n_children_spawned", spawned)
+    if isinstance(saved_spawned, bool) or not isinstance(saved_spawned, int):
+        raise ValueError(f"{name}: n_children_spawned must be an int, got {saved_spawned!r}")
+    if saved_spawned != spawned:
+        raise ValueError(f"{name}: the saved generator had spawned "
+                         f"{state.get('n_children_spawned')} children, this one {spawned}; "
+                         "build it the same way (same seed, same spawn calls) before loading")
+    try:  # numpy reads every field before it sets any: a refused state changes nothing
+        rng.bit_generator.state = dict(bg)
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{name}: the saved {kind} state is malformed "
+                         f"({type(exc).__name__}: {exc}); expected the dict of "
+                         f"{kind}().state") from None
+
+
+# --- VecEnv -----------------------------------------------------------------------------
+
+def _env_config(env: Any) -> dict[str, Any]:
+    return {"scenario": env.scenario.name, "num_envs": int(env.num_envs),
+            "n_players": int(env.roster.n_players),
+            "controlled": [int(c) for c in env.controlled], "action_mode": env.action_mode,
+            "obs": env.obs_name, "rewards": env.rewards, "academy_rule": bool(env.academy_rule),
+            "time_limit": int(env.time_limit), "autoreset": bool(env.autoreset)}
+
+
+def _wrapper(env: Any) -> tuple[Optional[str], Any]:
+    """(``None`` | ``"gymnasium"`` | ``"pettingzoo"``, the VecEnv inside)."""
+    from .env import VecEnv
+    if isinstance(env, VecEnv):
+        return None, env
+    from .gym_env import Soccer2DEnv
+    from .pettingzoo_env import Soccer2DParallelEnv
+    if isinstance(env, Soccer2DEnv):
+        return "gymnasium", env.vec
+    if isinstance(env, Soccer2DParallelEnv):
+        return "pettingzoo", env.vec
+    raise TypeError("env must be a soccer2d VecEnv, Soccer2DEnv (Gymnasium) or "
+                    f"Soccer2DParallelEnv (PettingZoo), got {type(env).__name__}")
+
+
+def _wrapper_state(kind: Optional[str], env: Any) -> Optional[dict[str, Any]]:
+    if kind == "gymnasium":
+        rng = env._np_random  # gymnasium.Env's generator, made by reset(seed=...)
+        return {"np_random": None if rng is None else generator_state(rng),
+                "seeded": bool(env._seeded)}
+    if kind == "pettingzoo":
+        rng = env._np_random
+        return {"np_random": None if rng is None else generator_state(rng),
+                "agents": list(env.agents)}
+    return None
+
+
+def _set_wrapper_state(kind: Optional[str], env: Any, saved: Any, source: str) -> None:
+    """Restore the Gymnasium / PettingZoo part of :func:`env_state` (validated before it is set)."""
+    if kind is None:
+        return
+    if not isinstance(saved, Mapping):
+        raise ValueError(f"{source}: no {kind} state in the metadata")
+    rng_state = saved.get("np_random")
+    if kind == "gymnasium" and not isinstance(saved.get("seeded"), bool):
+        raise ValueError(f"{source}: 'seeded' must be a bool, got {saved.get('seeded')!r}")
+    if kind == "pettingzoo":
+        agents = saved.get("agents")
+        if not isinstance(agents, list) or any(a not in env.possible_agents for a in agents):
+            raise ValueError(f"{source}: agents must be a list of {env.possible_agents}, "
+                             f"got {agents!r}")
+    if rng_state is not None:
+        bg = rng_state.get("bit_generator", {}) if isinstance(rng_state, Mapping) else {}
+        kind_name = bg.get("bit_generator") if isinstance(bg, Mapping) else None
+        bit = getattr(np.random, str(kind_name), None)
+        if not (isinstance(bit, type) and issubclass(bit, np.random.BitGenerator)):
+            raise ValueError(f"{source}: np_random has unknown bit generator {kind_name!r}")
+        rng = np.random.Generator(bit())
+        set_generator_state(rng, {**rng_state, "n_children_spawned": 0}, f"{source}: np_random")
+    else:
+        rng = None
+    env._np_random = rng
+    if kind == "gymnasium":
+        env._seeded = saved["seeded"]
+    else:
+        env.agents = list(saved["agents"])
+
+
+def env_state(env: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Everything a soccer2d env needs to continue exactly.
+
+    Parameters
+    ----------
+    env : VecEnv, Soccer2DEnv (Gymnasium) or Soccer2DParallelEnv (PettingZoo)
+        For the last two, their VecEnv plus their ``np_random`` state and
+        episode flags (``meta["wrapper"]``).
+
+    Returns
+    -------
+    (arrays, meta)
+        Copies of the arrays (see the table in the module docstring) and the
+        JSON-able scalars.
+    """
+    kind, vec = _wrapper(env)
+    wrapped = _wrapper_state(kind, env)
+    env = vec
+    arrays = {f"state.{k}": np.array(v) for k, v in env.state.arrays().items()}
+    arrays["claimed"] = np.array(env._claimed)
+    arrays["done"] = np.array(env._done)
+    if env._stack is not None:
+        arrays["stack"] = np.array(env._stack)
+    seed = env._reset_seed
+    meta = {"reset_seed": None if seed is None else int(seed),
+            "needs_reset": bool(env._needs_reset), "config": _env_config(env),
+            "wrapper": kind, "wrapper_state": wrapped}
+    return arrays, meta
+
+
+def _expected_env_arrays(env: Any) -> dict[str, tuple[tuple[int, ...], np.dtype]]:
+    out = {f"state.{k}": (v.shape, v.dtype) for k, v in env.state.arrays().items()}
+    out["claimed"] = (env._claimed.shape, env._claimed.dtype)
+    out["done"] = (env._done.shape, env._done.dtype)
+    return out
+
+
+def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any],
+                  source: str = "env state") -> None:
+    """Restore :func:`env_state` into ``env`` (of the same type, built with the same arguments).
+
+    Raises
+    ------
+    ValueError
+        The type, the configuration, an array's shape or dtype differs, or an
+        array is missing. Nothing is changed then.
+    """
+    kind, vec = _wrapper(env)
+    if meta.get("wrapper") != kind:
+        raise ValueError(f"{source}: the saved env is a {meta.get('wrapper') or 'VecEnv'} env, "
+                         f"this one a {kind or 'VecEnv'} env")
+    outer, env = env, vec
+    want, got = _env_config(env), meta.get("config")
+    if not isinstance(got, Mapping):
+        raise ValueError(f"{source}: no env configuration in the metadata")
+    diff = {k: (got.get(k), v) for k, v in want.items() if got.get(k) != v}
+    if diff:
+        raise ValueError(f"{source}: the saved env differs from this one in "
+                         + ", ".join(f"{k} (saved {a!r}, this env {b!r})" for k, (a, b) in diff.items()))
+    for name, (shape, dtype) in _expected_env_arrays(env).items():
+        if name not in arrays:
+            raise ValueError(f"{source}: missing array {name!r}")
+        arr = arrays[name]
+        if arr.shape != shape or arr.dtype != dtype:
+            raise ValueError(f"{source}: array {name!r} must be {dtype} of shape {shape}, got "
+                             f"{arr.dtype} of shape {arr.shape}")
+    stack = arrays.get("stack")
+    if stack is not None and (stack.dtype != np.uint8 or stack.shape[:2] != (env.num_envs, env.n_agents)
+                              or env.obs_name != "minimap"):
+        raise ValueError(f"{source}: array 'stack' must be the uint8 minimap stack "
+                         f"({env.num_envs}, {env.n_agents}, ...) of a minimap env, got "
+                         f"{stack.dtype} {stack.shape}")
+    seed = meta.get("reset_seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ValueError(f"{source}: reset_seed must be an int >= 0 or null, got {seed!r}")
+    if not isinstance(meta.get("needs_reset"), bool):
+        raise ValueError(f"{source}: needs_reset must be a bool, got {meta.get('needs_reset')!r}")
+    _set_wrapper_state(kind, outer, meta.get("wrapper_state"), source)  # checks, then sets
+    for f in fields(WorldState):  # in place: whoever holds env.state sees the new state
+        getattr(env.state, f.name)[...] = arrays[f"state.{f.name}"]
+    env._claimed[...] = arrays["claimed"]
+    env._done[...] = arrays["done"]
+    env._stack = None if stack is None else np.array(stack)
+    env._reset_seed = seed
+    env._needs_reset = meta["needs_reset"]
+
+
+def save_env(path: str | os.PathLike, env: Any) -> Path:
+    """Write a VecEnv's (or Gymnasium / PettingZoo env's) state atomically to ``path`` (format ``soccer2d.vec_env`` v1)."""
+    arrays, meta = env_state(env)
+    return save(path, arrays, format=ENV_FORMAT, version=ENV_VERSION, meta=meta)
+
+
+def load_env(path: str | os.PathLike, env: Any) -> Any:
+    """Load a file of :func:`save_env` into ``env`` (built with the same arguments); returns it."""
+    arrays, meta = load(path, format=ENV_FORMAT, version=ENV_VERSION)
+    try:
+        set_env_state(env, arrays, meta, source=str(path))
+    except (AttributeError, IndexError, OverflowError) as exc:  # forged metadata
+        raise ValueError(f"{path}: the metadata must be what save_env writes "
+                         f"({type(exc).__name__}: {exc})") from exc
+    return env

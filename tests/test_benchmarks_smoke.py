@@ -1,0 +1,115 @@
+"""Smoke tests of the benchmark scripts: they run with tiny budgets and print valid JSON.
+
+No timing is asserted (speed is measured by the scripts themselves, never by tests).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+BENCH = ROOT / "benchmarks"
+RECORD_KEYS = {"peer", "workload", "steps", "seconds", "steps_per_s", "peak_rss_mib", "version"}
+
+sys.path.insert(0, str(BENCH))
+
+
+def _run(args: list[str], timeout: float = 240) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _last_json(stdout: str) -> dict:
+    lines = [ln for ln in stdout.strip().splitlines() if ln.startswith("{")]
+    assert lines, f"no JSON line in {stdout!r}"
+    return json.loads(lines[-1])
+
+
+@pytest.mark.parametrize("workload", ["single_3v1", "batch_b64", "gym_3v1", "pz_3v1",
+                                      "obs_tabular", "grid_qlearning", "hila_cycle_11"])
+def test_ours_prints_one_record(workload):
+    proc = _run([str(BENCH / "ours.py"), "--workload", workload, "--seconds", "0.05", "--seed", "3"])
+    assert proc.returncode == 0, proc.stderr
+    rec = _last_json(proc.stdout)
+    assert RECORD_KEYS <= rec.keys()
+    assert rec["peer"] == "soccer2d" and rec["workload"] == workload and rec["seed"] == 3
+    assert rec["steps"] > 0 and rec["seconds"] >= 0.05
+    assert rec["steps_per_s"] == pytest.approx(rec["steps"] / rec["seconds"], rel=1e-3)
+    assert rec["peak_rss_mib"] > 0
+
+
+def test_ours_batch_counts_env_steps_and_memory():
+    proc = _run([str(BENCH / "ours.py"), "--workload", "batch_b64", "--seconds", "0.05"])
+    rec = _last_json(proc.stdout)
+    assert rec["num_envs"] == 64 and rec["steps"] % 64 == 0
+    assert 0 < rec["rss_before_env_mib"] <= rec["peak_rss_mib"]
+    assert rec["state_mib"] > 0
+
+
+def test_ours_rejects_unknown_workload_and_lists_known():
+    proc = _run([str(BENCH / "ours.py"), "--workload", "no_such", "--seconds", "0.1"])
+    assert proc.returncode == 2 and "single_3v1" in proc.stderr
+    listed = _run([str(BENCH / "ours.py"), "--list"]).stdout.split()
+    import ours
+    assert listed == list(ours.WORKLOADS)
+
+
+def test_grid_qlearning_script_learns_and_reports():
+    import grid_qlearning
+    run = grid_qlearning.make_runner(num_envs=1, seed=0)
+    run(300)
+    qa, qb = run.learners
+    assert qa.n_updates == 300 and qb.n_updates == 300
+    assert (qa.Q != 0).any()                        # goals happened and were learned from
+    batched = grid_qlearning.make_runner(num_envs=8, seed=0)
+    batched(50)
+    assert batched.learners[0].n_updates == 50
+    proc = _run([str(BENCH / "grid_qlearning.py"), "--num-envs", "4", "--seconds", "0.05"])
+    rec = _last_json(proc.stdout)
+    assert RECORD_KEYS <= rec.keys() and rec["num_envs"] == 4 and rec["steps"] % 4 == 0
+    assert rec["updates_per_s"] == pytest.approx(2 * rec["steps_per_s"], rel=1e-2)
+
+
+def test_compare_runs_rows_and_writes_markdown(tmp_path):
+    md, js = tmp_path / "README.md", tmp_path / "out.json"
+    proc = _run([str(BENCH / "compare.py"), "--only", "obs_raw", "grid_random", "--runs", "2",
+                 "--seconds", "0.05", "--markdown", str(md), "--json", str(js)], timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(js.read_text())
+    rows = {r["ours"]: r for r in result["rows"]}
+    assert set(rows) == {"obs_raw", "grid_random"}
+    assert rows["obs_raw"]["peer"] is None and rows["obs_raw"]["ours_stats"]["n"] == 2
+    grid = rows["grid_random"]
+    assert grid["peer"] == "openspiel"
+    if grid.get("peer_skipped"):                    # no OpenSpiel venv here: a clear reason
+        assert grid["peer_runs"] == [] and grid["peer_skipped"]
+    else:                                           # alternated runs and a ratio
+        assert len(grid["peer_runs"]) == 2 and grid["ratio"] > 0
+    text = md.read_text()
+    assert "| workload |" in text and "`obs_raw`" in text and "Command:" in text
+    assert "numba" in text and "cores" in text
+    assert {g["workload"] for g in result["goals"]} >= {"single_3v1", "batch_b4096"}
+
+
+def test_compare_rejects_unknown_only_names():
+    proc = _run([str(BENCH / "compare.py"), "--only", "nonsense", "--runs", "1"])
+    assert proc.returncode == 2 and "allowed" in proc.stderr
+
+
+def test_compare_skips_a_peer_without_venv(tmp_path, monkeypatch):
+    import compare
+    monkeypatch.setattr(compare, "PEERS_DIR", tmp_path)      # no venvs, no available.py here
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if not p.endswith("peers")])
+    sys.modules.pop("available", None)
+    status = compare.peer_status({"grf"})
+    assert status["grf"]["ok"] is False and status["grf"]["why"]
+    row = compare.Row("obs_tabular", "tabular", "grf", "academy_3_vs_1_with_keeper")
+    res = compare.run_row(row, 1, 0.05, status, lambda _msg: None)
+    assert res["peer_skipped"] == status["grf"]["why"] and res["peer_runs"] == []
+    assert res["ours_stats"]["n"] == 1 and "ratio" not in res
+    assert "skipped" in compare.markdown_table([res])
