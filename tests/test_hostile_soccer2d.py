@@ -369,7 +369,7 @@ def config_values(key: str) -> st.SearchStrategy:
     return st.one_of(valid, valid, plain_scalars())
 
 
-UNKNOWN_KEYS = ["foo", "Length", "dt ", "n_forwards", "max_kick", "seed_", ""]
+UNKNOWN_KEYS = ["foo", "Length", "dt ", "n_forward", "max_kick", "seed_", ""]  # "n_forwards" is goalie_drill's own parameter
 
 
 @st.composite

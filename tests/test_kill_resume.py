@@ -27,13 +27,13 @@ from soccer2d.checkpoint import HEADER_KEY, read_npz
 
 SCRIPT = Path(__file__).with_name("_resumable_train.py")
 ROOT = SCRIPT.parent.parent
-#: (steps, checkpoint every, seconds of training within which the kills fall)
-RUNS = {"q": (1500, 25, 0.8), "hila": (800, 10, 0.8)}
+#: (steps, checkpoint every); the kills fall within the uninterrupted run's measured duration
+RUNS = {"q": (1500, 25), "hila": (800, 10)}
 TIMEOUT = 120
 
 
 def _launch(out: Path, mode: str) -> tuple[subprocess.Popen, int]:
-    steps, every, _ = RUNS[mode]
+    steps, every = RUNS[mode]
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, str(SCRIPT), str(out), "--mode", mode,
                              "--steps", str(steps), "--every", str(every), "--seed", "7"],
@@ -65,20 +65,36 @@ def uninterrupted(tmp_path_factory):
     for mode in RUNS:
         out = tmp_path_factory.mktemp(f"reference_{mode}")
         proc, start = _launch(out, mode)
+        began = time.perf_counter()
         assert start == 0
         _finish(proc)
-        results[mode] = _contents(out / "result.npz")
+        results[mode] = (_contents(out / "result.npz"), time.perf_counter() - began)
     return results
 
 
-def _trial(mode: str, out: Path, rng: np.random.Generator, n_kills: int) -> dict:
-    """Kill the run ``n_kills`` times at random moments, then let it finish."""
-    _, _, window = RUNS[mode]
+def _trial(mode: str, out: Path, rng: np.random.Generator, n_kills: int, window: float) -> dict:
+    """Kill the run ``n_kills`` times at random moments within ``window`` s, then let it finish.
+
+    A run that finishes before its first kill (the machine was faster than the
+    reference run) is wiped and tried again with half the window.
+    """
+    for _ in range(6):
+        info = _kill_loop(mode, out, rng, n_kills, window)
+        if info["kills"] >= 1:
+            return info
+        for path in out.iterdir():
+            path.unlink()
+        window /= 2
+    return info
+
+
+def _kill_loop(mode: str, out: Path, rng: np.random.Generator, n_kills: int,
+               window: float) -> dict:
     kills, resumed_from = 0, []
     for _ in range(n_kills):
         proc, start = _launch(out, mode)
         resumed_from.append(start)
-        time.sleep(float(rng.uniform(0.02, window)))
+        time.sleep(float(rng.uniform(0.0, window)))
         if proc.poll() is not None:  # finished before the kill
             _finish(proc)
             break
@@ -117,15 +133,17 @@ def _check_run_really_ran(mode: str, result: tuple[dict, dict]) -> None:
 
 def _trials(uninterrupted, tmp_path, mode: str, n_trials: int, n_kills: int, seed: int) -> int:
     rng = np.random.default_rng(seed)
-    _check_run_really_ran(mode, uninterrupted[mode])
+    reference, seconds = uninterrupted[mode]
+    _check_run_really_ran(mode, reference)
     passed = 0
     for trial in range(n_trials):
         out = tmp_path / f"{mode}_{trial}"
-        info = _trial(mode, out, rng, n_kills)
+        out.mkdir()
+        info = _trial(mode, out, rng, n_kills, window=0.9 * seconds)
         assert info["kills"] >= 1, info              # at least one kill landed mid-run
         assert max(info["resumed_from"]) > 0, info    # and a restart resumed from a checkpoint
         assert all(k % RUNS[mode][1] == 0 for k in info["resumed_from"]), info
-        _assert_same(_contents(out / "result.npz"), uninterrupted[mode])
+        _assert_same(_contents(out / "result.npz"), reference)
         passed += 1
         print(f"kill-and-resume {mode} trial {trial}: {info['kills']} SIGKILLs, resumed from "
               f"steps {info['resumed_from']}: identical")
