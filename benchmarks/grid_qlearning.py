@@ -66,15 +66,16 @@ def make_runner(num_envs: int = 1, seed: int = 0, cfg: Config = Config()) -> Cal
             s = current[0]
             act_a, act_b, up_a, up_b, step = qa.act, qb.act, qa.update, qb.update, env.step
             for _ in range(n):
-                a0, a1 = act_a(s), act_b(s)
-                actions[0, 0], actions[0, 1] = a0, a1
+                a0 = act_a(s)
+                a1 = act_b(s)
+                actions[0, 0] = a0
+                actions[0, 1] = a1
                 nxt, rew, term, trunc, info = step(actions)
-                s1 = int(nxt[0])
-                done = bool(term[0])
-                s_next = int(info["final_states"][0]) if trunc[0] else s1
-                r = rew[0].tolist()
-                up_a(s, a0, r[0], s_next, done)
-                up_b(s, a1, r[1], s_next, done)
+                s1 = nxt.item()
+                done = term.item()
+                s_next = info["final_states"].item() if trunc.item() else s1
+                up_a(s, a0, rew.item(0), s_next, done)
+                up_b(s, a1, rew.item(1), s_next, done)
                 s = s1
             current[0] = s
     else:

@@ -117,16 +117,7 @@ def epsilon_greedy(
         and 0 < values.shape[0] <= 64
         and values.dtype == np.float64
     ):
-        # Lean path for one short row (the per-step call of a single agent): plain Python
-        # floats, the same random draws in the same order as the array path below.
-        row = values.tolist()
-        if not all(map(math.isfinite, row)):
-            raise ValueError("values must be finite (no NaN or inf)")
-        if rng.random() < epsilon:
-            return int(rng.integers(len(row)))
-        best_value = max(row)
-        best = [i for i, v in enumerate(row) if v == best_value]
-        return best[0] if len(best) == 1 else best[int(rng.integers(len(best)))]
+        return _epsilon_greedy_list(values.tolist(), epsilon, rng)
     arr = _as_value_rows(values)
     n_actions = arr.shape[-1]
     if arr.ndim == 1:
@@ -137,6 +128,27 @@ def epsilon_greedy(
     explore = rng.random(n_rows) < epsilon
     random_actions = rng.integers(n_actions, size=n_rows)
     return np.where(explore, random_actions, _greedy_unchecked(arr, rng)).astype(np.int64)
+
+
+def _epsilon_greedy_list(row: list, epsilon: float, rng: np.random.Generator) -> int:
+    """:func:`epsilon_greedy` of one short row given as a list of Python floats.
+
+    The lean path for the per-step call of a single agent: plain Python floats,
+    the same random draws in the same order as the array path (one uniform,
+    then an integer to explore or to break a tie). ``epsilon`` (in [0, 1]) and
+    ``rng`` (a Generator) must already be checked; ``row`` is checked here.
+    """
+    total = sum(row)  # finite unless some entry is not (or the sum overflows)
+    if total - total != 0.0 and not all(map(math.isfinite, row)):
+        raise ValueError("values must be finite (no NaN or inf)")
+    if rng.random() < epsilon:
+        return int(rng.integers(len(row)))
+    best_value = max(row)
+    ties = row.count(best_value)
+    if ties == 1:
+        return row.index(best_value)
+    best = [i for i, v in enumerate(row) if v == best_value]
+    return best[int(rng.integers(ties))]
 
 
 def softmax(values: np.ndarray, temperature: float = 1.0) -> np.ndarray:

@@ -20,6 +20,7 @@ from typing import Any, Callable
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, Phase, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -34,6 +35,23 @@ ALARM_SECONDS = 120
 
 #: Hostile inputs tried, per test name.
 TRIED: collections.Counter = collections.Counter()
+
+
+
+HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
+          HealthCheck.filter_too_much, HealthCheck.data_too_large]
+PHASES = [Phase.explicit, Phase.generate, Phase.shrink]  # no "explain" phase (slow)
+
+
+def fast(n: int) -> settings:
+    """Hypothesis settings of a default-suite property: ``n`` examples, no deadline, no database."""
+    return settings(max_examples=n, deadline=None, suppress_health_check=HEALTH, database=None,
+                    phases=PHASES)
+
+
+def slow(n: int) -> settings:
+    """The ``@pytest.mark.slow`` twin of :func:`fast`: ten times the examples."""
+    return fast(10 * n)
 
 
 def count(name: str, n: int = 1) -> None:

@@ -259,3 +259,28 @@ def test_small_integer_actions_are_accepted():
     env.reset(seed=0)
     states, *_ = env.step(np.array([[E, W], [STAND, STAND]], dtype=np.uint8))
     assert states.shape == (2,)
+
+
+@pytest.mark.parametrize("draw_probability, max_steps", [(0.0, None), (0.05, None), (0.0, 9), (0.05, 9)])
+def test_one_game_fast_path_equals_the_batched_lookup(draw_probability, max_steps):
+    """One game in table mode steps on Python ints; it must give the batched path's bytes."""
+    fast = GridSoccer(1, draw_probability=draw_probability, max_steps=max_steps)
+    slow = GridSoccer(1, draw_probability=draw_probability, max_steps=max_steps)
+    assert fast._one is not None
+    slow._one = None                                 # force the batched lookup
+    for env in (fast, slow):
+        env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(3000):
+        a = rng.integers(0, 5, size=(1, 2))
+        out_fast, out_slow = fast.step(a), slow.step(a)
+        for x, y in zip(out_fast[:4], out_slow[:4]):
+            assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes()
+        assert sorted(out_fast[4]) == sorted(out_slow[4])
+        for key in out_fast[4]:
+            assert np.asarray(out_fast[4][key]).tobytes() == np.asarray(out_slow[4][key]).tobytes(), key
+        assert fast.states.tobytes() == slow.states.tobytes()
+        ended += int(out_fast[2][0] or out_fast[3][0])
+        out_fast[0][0] = -7                          # the caller owns the arrays it gets
+    assert ended > 20                                # episodes really ended and reset

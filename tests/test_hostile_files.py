@@ -28,7 +28,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, example, given, settings
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import soccer2d
@@ -37,8 +37,10 @@ from hila.layers import Skill, SkillLibrary
 from hila.learners import QLearner
 from soccer2d import checkpoint as sck
 
-from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
-    alarm_guard,
+from hostile_strategies import (
+    fast,
+    slow,
+    alarm_guard,  # noqa: F401 - a fixture, used by name
     count,
     outcome,
     report_counts,
@@ -46,18 +48,6 @@ from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
-HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large]
-PHASES = [Phase.explicit, Phase.generate, Phase.shrink]
-
-
-def fast(n: int) -> settings:
-    return settings(max_examples=n, deadline=None, suppress_health_check=HEALTH, database=None,
-                    phases=PHASES)
-
-
-def slow(n: int) -> settings:
-    return settings(max_examples=10 * n, deadline=None, suppress_health_check=HEALTH,
-                    database=None, phases=PHASES)
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, example, given, settings
+from hypothesis import example, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -32,10 +32,12 @@ from hila.learners import (
     solve_matrix_game,
 )
 
-from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
+from hostile_strategies import (
+    fast,
+    slow,
     EDGE_INTS,
     NUMERIC_DTYPES,
-    alarm_guard,
+    alarm_guard,  # noqa: F401 - a fixture, used by name
     check_outcome,
     count,
     hostile_elements,
@@ -45,21 +47,6 @@ from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
-HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
-          HealthCheck.filter_too_much, HealthCheck.data_too_large]
-
-
-PHASES = [Phase.explicit, Phase.generate, Phase.shrink]  # no "explain" phase (slow)
-
-
-def fast(n: int) -> settings:
-    return settings(max_examples=n, deadline=None, suppress_health_check=HEALTH, database=None,
-                    phases=PHASES)
-
-
-def slow(n: int) -> settings:
-    return settings(max_examples=10 * n, deadline=None, suppress_health_check=HEALTH,
-                    database=None, phases=PHASES)
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -21,7 +21,7 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, example, given, settings
+from hypothesis import example, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -35,8 +35,10 @@ from soccer2d.grid import GridSoccer
 from soccer2d.gym_env import Soccer2DEnv, simple_bounds
 from soccer2d.observations import OBS_NAMES
 
-from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
-    alarm_guard,
+from hostile_strategies import (
+    fast,
+    slow,
+    alarm_guard,  # noqa: F401 - a fixture, used by name
     check_outcome,
     count,
     hostile_arrays,
@@ -48,21 +50,6 @@ from hostile_strategies import (  # noqa: F401 - alarm_guard is a fixture
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
-HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
-          HealthCheck.filter_too_much, HealthCheck.data_too_large]
-
-
-PHASES = [Phase.explicit, Phase.generate, Phase.shrink]  # no "explain" phase (slow)
-
-
-def fast(n: int) -> settings:
-    return settings(max_examples=n, deadline=None, suppress_health_check=HEALTH, database=None,
-                    phases=PHASES)
-
-
-def slow(n: int) -> settings:
-    return settings(max_examples=10 * n, deadline=None, suppress_health_check=HEALTH,
-                    database=None, phases=PHASES)
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -9,6 +9,7 @@ with the bootstrap term dropped (``max_a' Q(s', a') := 0``) when ``s'`` is termi
 
 from __future__ import annotations
 
+import math
 from typing import Union
 
 import numpy as np
@@ -30,6 +31,10 @@ from hila.learners._tabular import (
 from hila.learners.value_table import EpsilonGreedyTable
 
 __all__ = ["q_learning_update", "QLearner"]
+
+_FLOAT64 = np.dtype(np.float64)
+_PLAIN_REAL = (float, int)
+_isfinite = math.isfinite
 
 
 def q_learning_update(
@@ -87,18 +92,22 @@ def q_learning_update(
         and is_index(s_next, n_states)
         and is_plain_done(done)
     ):
-        # Scalar path: direct indexing and float math, no temporary arrays.
         r = check_reward(r)
-        q = float(Q[s, a])
-        if done:
-            target = r + 0.0
-        else:
-            row = Q[s_next]
-            target = r + gamma * (max(row.tolist()) if n_actions <= 32 else float(row.max()))
-        td = target - q
-        Q[s, a] = q + alpha * td
-        return td
+        return _q_learning_scalar(Q, s, a, float(Q[s, a]), r, s_next, done, alpha, gamma)
     return _q_learning_batch(Q, s, a, r, s_next, done, alpha, gamma)
+
+
+def _q_learning_scalar(Q, s, a, q, r, s_next, done, alpha, gamma):
+    """The backup of one checked transition (plain ints, ``q = Q[s, a]`` as a float, a
+    finite reward): direct indexing and float math, no temporary arrays."""
+    if done:
+        target = r + 0.0
+    else:
+        row = Q[s_next]
+        target = r + gamma * (max(row.tolist()) if row.shape[0] <= 32 else float(row.max()))
+    td = target - q
+    Q[s, a] = q + alpha * td
+    return td
 
 
 def _q_learning_batch(Q, s, a, r, s_next, done, alpha, gamma):
@@ -136,6 +145,17 @@ class QLearner(EpsilonGreedyTable):
         done: Union[bool, np.ndarray],
     ) -> Union[float, np.ndarray]:
         """Apply :func:`q_learning_update` to ``self.Q``; return the TD error(s)."""
+        Q, alpha, gamma = self.Q, self.alpha, self.gamma
+        if (type(state) is type(action) is type(next_state) is int and (done is True or done is False)
+                and type(reward) in _PLAIN_REAL and type(Q) is np.ndarray and Q.dtype is _FLOAT64 and Q.ndim == 2
+                and type(alpha) is type(gamma) is float and 0.0 < alpha <= 1.0 and 0.0 <= gamma <= 1.0):
+            # One plain transition: the checks of q_learning_update's scalar path, inline.
+            n_states, n_actions = Q.shape
+            if 0 <= state < n_states and 0 <= action < n_actions and 0 <= next_state < n_states and _isfinite(reward):
+                td = _q_learning_scalar(Q, state, action, Q.item(state, action), reward, next_state, done,
+                                        alpha, gamma)
+                self.n_updates += 1
+                return td
         td = q_learning_update(
             self.Q, state, action, reward, next_state, done, self.alpha, self.gamma
         )

@@ -16,8 +16,11 @@ import numpy as np
 
 from hila.learners._state import Stateful, schedule_description
 from hila.learners._tabular import check_count, check_real, check_rng, check_step_size, check_unit, state_rows
-from hila.schedules import Schedule, as_schedule
-from hila.selection import epsilon_greedy
+from hila.schedules import Constant, Schedule, as_schedule
+from hila.selection import _epsilon_greedy_list, epsilon_greedy
+
+_FLOAT64 = np.dtype(np.float64)
+_GENERATOR = np.random.Generator
 
 
 def check_hyperparameters(alpha: float, gamma: float, epsilon: Union[float, Schedule],
@@ -63,8 +66,21 @@ class EpsilonGreedyTable(Stateful):
 
         ``explore=False`` acts greedily (ties still broken at random).
         """
-        epsilon = self.epsilon(self.n_updates) if explore else 0.0
-        return epsilon_greedy(state_rows(self.Q, state), epsilon, self.rng)
+        if explore:
+            schedule, step = self.epsilon, self.n_updates
+            # A constant schedule's value, without the call (which only checks the step).
+            epsilon = schedule.value if type(schedule) is Constant and type(step) is int and step >= 0 \
+                else schedule(step)
+        else:
+            epsilon = 0.0
+        Q, rng = self.Q, self.rng
+        if (type(state) is int and type(Q) is np.ndarray and Q.dtype is _FLOAT64 and Q.ndim == 2
+                and type(rng) is _GENERATOR and type(epsilon) is float and 0.0 <= epsilon <= 1.0):
+            n_states, n_actions = Q.shape
+            if 0 <= state < n_states and 0 < n_actions <= 64:
+                # One state: what epsilon_greedy(Q[state], ...) does on its lean path, minus its checks.
+                return _epsilon_greedy_list(Q[state].tolist(), epsilon, rng)
+        return epsilon_greedy(state_rows(Q, state), epsilon, rng)
 
     # --- state (hila.learners._state.Stateful) ----------------------------------------
     def _state_tables(self) -> dict[str, np.ndarray]:

@@ -5,6 +5,7 @@ The rules themselves are described in :mod:`soccer2d.grid.rules`.
 
 from __future__ import annotations
 
+import array
 import itertools
 from dataclasses import dataclass
 from functools import lru_cache
@@ -222,6 +223,10 @@ class GridSoccer:
         self._start_squares = r.start_positions[:, 0] * r.width + r.start_positions[:, 1]
         if use_table:
             self._table = _engine_table(r, self.draw_probability > 0)
+        # One game in table mode steps on Python ints (see _step_one).
+        self._one = _one_game_table(r, self.draw_probability > 0) if use_table and self.num_envs == 1 else None
+        self._base_one = 0  # one game in table mode: its state * state_stride, and its deadline
+        self._deadline_one = 0
         self._rng: np.random.Generator | None = None
         self._base: np.ndarray | None = None  # table mode: states * state_stride
         self._states: np.ndarray | None = None  # array mode
@@ -249,6 +254,8 @@ class GridSoccer:
         """Current states ``(num_envs,)`` (a copy)."""
         if self._rng is None:
             raise RuntimeError("call reset() before reading states")
+        if self._one is not None:
+            return np.array([self._base_one // self._state_stride], dtype=np.int64)
         if self.use_table:
             return self._base // self._state_stride
         return self._states.copy()
@@ -289,12 +296,14 @@ class GridSoccer:
         self._set(new)
         self._now = 0
         self._deadline = np.full(self.num_envs, self.max_steps or 0, dtype=np.int64)
+        self._deadline_one = self.max_steps or 0
         self._chance, self._cursor = None, 0
         return new, {}
 
     def _set(self, states: np.ndarray) -> None:
         if self.use_table:
             self._base = states * self._state_stride
+            self._base_one = int(self._base[0])
         else:
             self._states = states.copy()
             self._squares, self._holder = decode_squares(states, self.rules)
@@ -341,6 +350,8 @@ class GridSoccer:
         """
         if self._rng is None:
             raise RuntimeError("call reset() before step()")
+        if self._one is not None:
+            return self._step_one(actions)
         a = self._check_actions(actions)
         if self.use_table:
             return self._step_table(a)
@@ -372,6 +383,53 @@ class GridSoccer:
             truncated = np.zeros(self.num_envs, dtype=bool)
             self._base = t.next_base.take(index)
         return states, t.rewards.take(index, axis=0), terminated, truncated, info
+
+    def _step_one(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """:meth:`_step_table` for one game, on Python ints.
+
+        The same table entry, the same random numbers and the same results
+        (byte for byte) as the batched lookup; the outputs are copies of the
+        ready-made arrays of :func:`_one_game_table`. The game's state and
+        deadline are the ints ``_base_one`` and ``_deadline_one``.
+        """
+        one = self._one
+        if type(actions) is np.ndarray and actions.dtype is _INT64 and actions.shape == one.action_shape:
+            row = actions.tolist()[0]
+        else:
+            row = self._check_actions(actions).tolist()[0]
+        if one.two_players:
+            a0, a1 = row
+            if not (0 <= a0 <= STAND and 0 <= a1 <= STAND):
+                self._check_actions(actions)  # raises the error that names the allowed values
+            offset = a0 * one.weights[0] + a1 * one.weights[1]
+        else:
+            offset = 0
+            for act, weight in zip(row, one.weights):
+                if not 0 <= act <= STAND:
+                    self._check_actions(actions)
+                offset += act * weight
+        chance, cursor = self._chance, self._cursor
+        if chance is None or cursor == chance.steps:
+            chance = self._chance = _Chance.draw(self._rng, self)
+            cursor = 0
+        self._cursor = cursor + 1
+        (state, next_base, terminated, states, rewards, terminated_a, goal, draw,
+         final) = one.outcomes[one.codes[self._base_one + offset + chance.picks.item(cursor)]]
+        truncated = one.false
+        if self.max_steps is None:
+            self._base_one = next_base
+        else:
+            now = self._now = self._now + 1
+            if terminated:
+                self._deadline_one = now + self.max_steps
+            elif self._deadline_one == now:
+                state = chance.resets.item(cursor)
+                states = one.states[state]
+                truncated = one.true
+                self._deadline_one = now + self.max_steps
+            self._base_one = state * self._state_stride
+        return (states.copy(), rewards.copy(), terminated_a.copy(), truncated.copy(),
+                {"goal": goal.copy(), "draw": draw.copy(), "final_states": final.copy()})
 
     def _step_arrays(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         _, draw_u, reset_states = self._next_chance()
@@ -490,3 +548,56 @@ def _engine_table(rules: GridSoccerRules, with_draws: bool) -> _EngineTable:
     for part in parts:
         part.setflags(write=False)
     return _EngineTable(*parts)
+
+
+_INT64 = np.dtype(np.int64)
+
+
+@dataclass(frozen=True)
+class _OneGameTable:
+    """:class:`_EngineTable` for one game: each entry's outcome, with its ready-made (1,) arrays.
+
+    ``outcomes[codes[index]]`` is ``(next_state, next_base, terminated,
+    states, rewards, terminated_array, goal, draw, final_states)`` of table
+    entry ``index``: Python ints and a bool, then read-only arrays of shape
+    (1,) ((1, 2k) for ``rewards``) holding exactly the values (and bytes) the
+    batched lookup of that entry gives. Entries share few outcomes (Littman's
+    game: 764 without draws).
+    """
+
+    codes: array.array
+    outcomes: tuple
+    states: tuple  # (1,) int64 array of each state
+    false: np.ndarray
+    true: np.ndarray
+    action_shape: tuple[int, int]
+    weights: tuple[int, ...]  # of each player's action in the table index
+    two_players: bool
+
+
+@lru_cache(maxsize=4)
+def _one_game_table(rules: GridSoccerRules, with_draws: bool) -> _OneGameTable:
+    t = _engine_table(rules, with_draws)
+    n_oc = rules.n_orders * rules.n_players
+    # One integer per distinct (next state, final state, goal, draw, team A's reward in -1 / 0 / 1).
+    keys = (((t.next_states * (rules.n_states + 1) + t.final_states + 1) * 2 + t.goal) * 2 + t.draw) * 3 \
+        + (t.rewards[:, 0].astype(np.int64) + 1)
+    _, first, codes = np.unique(keys, return_index=True, return_inverse=True)
+
+    def frozen(a: np.ndarray) -> np.ndarray:
+        a.setflags(write=False)
+        return a
+
+    states = tuple(frozen(np.array([s], dtype=np.int64)) for s in range(rules.n_states))
+    flags = (frozen(np.zeros(1, dtype=bool)), frozen(np.ones(1, dtype=bool)))
+    outcomes = []
+    for i in first.tolist():
+        state, final = int(t.next_states[i]), int(t.final_states[i])
+        terminated = bool(t.terminated[i])
+        outcomes.append((state, int(t.next_base[i]), terminated, states[state], frozen(t.rewards[i:i + 1].copy()),
+                         flags[terminated], flags[bool(t.goal[i])], flags[bool(t.draw[i])],
+                         frozen(np.array([final], dtype=np.int64))))
+    chance_size = n_oc * (2 if with_draws else 1)
+    weights = tuple(N_ACTIONS ** (rules.n_players - 1 - i) * chance_size for i in range(rules.n_players))
+    return _OneGameTable(array.array("i", codes.reshape(-1).astype(np.int32)), tuple(outcomes), states,
+                         flags[0], flags[1], (1, rules.n_players), weights, rules.n_players == 2)
