@@ -7,12 +7,6 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/mpe/venv"
-python="${PEER_PYTHON:-python3}"
-
-mkdir -p "$here/mpe"
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-"$venv/bin/python" -m pip install --upgrade pip
-"$venv/bin/python" -m pip install numpy pettingzoo mpe2
-"$venv/bin/python" -c "from mpe2 import simple_spread_v3; print('mpe: imports')"
+. "$here/_venv.sh"
+make_peer_venv "$venv" "from mpe2 import simple_spread_v3; print('mpe: imports')" \
+    numpy pettingzoo mpe2

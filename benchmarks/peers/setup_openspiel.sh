@@ -7,12 +7,6 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/openspiel/venv"
-python="${PEER_PYTHON:-python3}"
-
-mkdir -p "$here/openspiel"
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-"$venv/bin/python" -m pip install --upgrade pip
-"$venv/bin/python" -m pip install numpy open_spiel
-"$venv/bin/python" -c "import pyspiel; from open_spiel.python import rl_environment; from open_spiel.python.algorithms import tabular_qlearner; print('openspiel: imports')"
+. "$here/_venv.sh"
+make_peer_venv "$venv" "import pyspiel; from open_spiel.python import rl_environment; from open_spiel.python.algorithms import tabular_qlearner; print('openspiel: imports')" \
+    numpy open_spiel

@@ -7,12 +7,6 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/vmas/venv"
-python="${PEER_PYTHON:-python3}"
-
-mkdir -p "$here/vmas"
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-"$venv/bin/python" -m pip install --upgrade pip
-"$venv/bin/python" -m pip install numpy "torch==2.13.0" vmas
-"$venv/bin/python" -c "import torch, vmas; print('vmas: imports')"
+. "$here/_venv.sh"
+make_peer_venv "$venv" "import torch, vmas; print('vmas: imports')" \
+    numpy "torch==2.13.0" vmas
