@@ -49,7 +49,6 @@ from hostile_strategies import (
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
 
-
 @pytest.fixture(scope="module", autouse=True)
 def _print_counts():
     yield
