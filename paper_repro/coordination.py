@@ -48,6 +48,11 @@ Profiles (``PROFILES``):
     Also evaluate the 3v1 independent agents in the paper's pairs (Tables 3, 4).
 ``baseline_seeds``
     Seeds of the random-team baseline (the bots baseline is deterministic: one run).
+``sensitivity``
+    ``None``, or ``{"rules": "academy", "modes": [...]}``: the tabular runs of those modes
+    and the baselines again under GRF's academy rule (a change of possession also ends the
+    episode), same drills, seeds and budgets, compared in one table
+    (:mod:`paper_repro.coordination_rules`); the rest of the report uses the paper's rules.
 ``ppo``
     ``None``, or the PPO runs (``full`` only): ``drills``, ``modes``, ``obs``,
     ``timesteps`` (per drill), ``n_envs``, ``seeds``, ``curve_points``, ``ppo_kwargs``
@@ -67,7 +72,8 @@ from paper_repro.coordination_report import (
     verdicts,
     write_csvs,
 )
-from paper_repro.coordination_trial import DRILLS, run_trial
+from paper_repro.coordination_rules import render_rules, rules_table
+from paper_repro.coordination_trial import DRILLS, rules_of, run_trial
 from paper_repro.runner import Run
 
 NAME = "coordination"
@@ -80,10 +86,11 @@ _TABULAR = {"learners": ["q"], "alpha": 0.3, "gamma": 0.993, "initial_value": -1
 PROFILES: dict[str, dict] = {
     "quick": {**_TABULAR, "seeds": 2, "baseline_seeds": 2, "n_envs": 32, "curve_points": 10,
               "timesteps": {"academy_1_vs_1": 100_000, "academy_2_vs_1": 60_000,
-                            "academy_3_vs_1": 30_000}, "ppo": None},
+                            "academy_3_vs_1": 30_000}, "ppo": None, "sensitivity": None},
     "default": {**_TABULAR, "seeds": 5, "baseline_seeds": 5, "n_envs": 64, "curve_points": 40,
                 "timesteps": {"academy_1_vs_1": 400_000, "academy_2_vs_1": 300_000,
-                              "academy_3_vs_1": 150_000}, "ppo": None},
+                              "academy_3_vs_1": 150_000}, "ppo": None,
+                "sensitivity": {"rules": "academy", "modes": ["concurrent"]}},
 }
 PROFILES["full"] = {**PROFILES["default"],
                     "ppo": {"drills": list(DRILLS), "modes": list(MODES), "obs": ["simple"], "seeds": 5,
@@ -96,21 +103,9 @@ _TABULAR_KEYS = ("alpha", "gamma", "initial_value", "epsilon_start", "epsilon_en
 
 
 def runs(profile: dict) -> list[Run]:
-    """Tabular runs (learner, drill, mode, seed), the baselines, then the PPO runs if any."""
-    out = []
-    base = {k: profile[k] for k in _TABULAR_KEYS}
-    for learner in profile["learners"]:
-        for drill in profile["drills"]:
-            for mode in profile.get("drill_modes", {}).get(drill, profile["modes"]):
-                config = {**base, "drill": drill, "mode": mode, "learner": learner, "obs": "tabular",
-                          "timesteps": int(profile["timesteps"][drill])}
-                out += [Run(NAME, config, s) for s in range(int(profile["seeds"]))]
-    ev = {"eval_episodes": profile["eval_episodes"], "eval_seed": profile["eval_seed"], "mode": "baseline",
-          "obs": "tabular"}
-    for drill in profile["drills"]:
-        out += [Run(NAME, {**ev, "drill": drill, "learner": "random"}, s)
-                for s in range(int(profile["baseline_seeds"]))]
-        out.append(Run(NAME, {**ev, "drill": drill, "learner": "bots"}, 0))
+    """Tabular runs (learner, drill, mode, seed), the baselines, the PPO runs if any, then the
+    sensitivity runs if any."""
+    out = _tabular_runs(profile, profile["modes"], {})
     ppo = profile.get("ppo")
     if ppo:
         for obs in ppo["obs"]:
@@ -121,6 +116,30 @@ def runs(profile: dict) -> list[Run]:
                               "curve_points": ppo["curve_points"], "eval_episodes": profile["eval_episodes"],
                               "ppo_kwargs": ppo["ppo_kwargs"]}
                     out += [Run(NAME, config, s) for s in range(int(ppo["seeds"]))]
+    sens = profile.get("sensitivity")
+    if sens:
+        out += _tabular_runs(profile, sens["modes"], {"rules": sens["rules"]})
+    return out
+
+
+def _tabular_runs(profile: dict, modes: list[str], extra: dict) -> list[Run]:
+    """The tabular runs of ``modes`` and the baselines, their configs updated with ``extra``."""
+    out = []
+    base = {k: profile[k] for k in _TABULAR_KEYS}
+    for learner in profile["learners"]:
+        for drill in profile["drills"]:
+            for mode in profile.get("drill_modes", {}).get(drill, modes):
+                if mode not in modes:
+                    continue
+                config = {**base, "drill": drill, "mode": mode, "learner": learner, "obs": "tabular",
+                          "timesteps": int(profile["timesteps"][drill]), **extra}
+                out += [Run(NAME, config, s) for s in range(int(profile["seeds"]))]
+    ev = {"eval_episodes": profile["eval_episodes"], "eval_seed": profile["eval_seed"], "mode": "baseline",
+          "obs": "tabular", **extra}
+    for drill in profile["drills"]:
+        out += [Run(NAME, {**ev, "drill": drill, "learner": "random"}, s)
+                for s in range(int(profile["baseline_seeds"]))]
+        out.append(Run(NAME, {**ev, "drill": drill, "learner": "bots"}, 0))
     return out
 
 
@@ -139,17 +158,20 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
     configs = [r.config for r in runs(profile)]
     if len(configs) != len(results):
         raise ValueError(f"summarize got {len(results)} results for {len(configs)} runs of this profile")
-    groups, baselines = summarize_groups(zip(configs, results), k=int(profile["smooth"]),
+    pairs = list(zip(configs, results))
+    main = [(c, r) for c, r in pairs if rules_of(c) == "paper"]
+    groups, baselines = summarize_groups(main, k=int(profile["smooth"]),
                                          threshold=float(profile["threshold"]),
                                          fraction=float(profile["tail"]), tol=float(profile["tol"]))
     csvs = write_csvs(groups, baselines, out_dir)
     figures = plot_curves(groups, baselines, out_dir, float(profile["threshold"]))
     return {"drills": profile["drills"], "modes": profile["modes"], "groups": groups,
             "baselines": baselines, "verdicts": verdicts(groups), "figures": figures, "csv": csvs,
+            "rules": rules_table(pairs, (profile.get("sensitivity") or {}).get("modes", [])),
             "definitions": {k: profile[k] for k in ("smooth", "tail", "tol", "threshold", "curve_points",
                                                     "eval_episodes", "rewards")}}
 
 
 def report_section(summary: dict) -> str:
-    """Markdown: the paper's numbers beside ours and the verdicts on its conclusions."""
-    return render_section(summary)
+    """Markdown: the paper's numbers beside ours, the verdicts on its conclusions, the rules table."""
+    return render_section(summary) + render_rules(summary.get("rules", []))

@@ -33,6 +33,11 @@ Baselines (``learner`` ``"random"`` or ``"bots"``, ``mode`` ``"baseline"``): the
 evaluation of a uniformly random team (a fresh table acting greedily breaks every tie at
 random) or of soccer2d's rule-based bots on the attackers; no training, empty curves.
 
+Episode rules (config ``rules``, :data:`RULES`; default ``"paper"``): the paper's (a goal,
+the ball going out or the time limit ends an episode), or ``"academy"``, GRF's academy rule
+on top (a change of possession ends it too), for training and evaluation alike. Those
+records also carry ``rules``.
+
 The PPO learner (``learner="ppo"``) is :func:`hila.coordination.ppo.train_ppo`, imported
 only then, so the tabular runs need only the core dependencies.
 """
@@ -62,6 +67,7 @@ __all__ = [
     "DRILLS",
     "LEARNER_NAMES",
     "RECORD_KEYS",
+    "RULES",
     "TABULAR_LEARNERS",
     "check_record",
     "evaluate_bots",
@@ -76,6 +82,8 @@ TABULAR_LEARNERS = ("q", "sarsa")
 BASELINES = ("random", "bots")
 LEARNER_NAMES = TABULAR_LEARNERS + ("ppo",) + BASELINES
 DRILLS = ("academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1")
+#: Episode rules -> the soccer2d.make_vec arguments that set them.
+RULES = {"paper": {}, "academy": {"academy_rule": True}}
 #: The paper's partial evaluations of 3v1 agents trained apart (Tables 3, 4): players driven.
 PARTIAL_TEAMS = {"wings": (0, 2), "left_middle": (0, 1)}
 
@@ -120,6 +128,14 @@ def _int(config: dict, key: str, minimum: int = 1) -> int:
     return int(v)
 
 
+def rules_of(config: dict) -> str:
+    """The config's episode rules (``"paper"`` when absent); ValueError unless a key of :data:`RULES`."""
+    name = config.get("rules", "paper")
+    if not isinstance(name, str) or name not in RULES:
+        raise ValueError(f"config['rules'] must be one of {tuple(RULES)}, got {name!r}")
+    return name
+
+
 def _learner_kwargs(config: dict, steps: int) -> dict:
     ramp = max(1, round(float(config["epsilon_fraction"]) * steps))
     return {"alpha": float(config["alpha"]), "gamma": float(config["gamma"]),
@@ -127,12 +143,13 @@ def _learner_kwargs(config: dict, steps: int) -> dict:
             "initial_value": float(config["initial_value"])}
 
 
-def evaluate_bots(drill: str, episodes: int, seed: int) -> np.ndarray:
+def evaluate_bots(drill: str, episodes: int, seed: int, **env_kwargs: Any) -> np.ndarray:
     """Scoring returns of soccer2d's bots on every player, on the episodes ``evaluate`` uses.
 
-    Episode ``e`` is the first episode of an env seeded ``seed + e`` (one batch).
+    Episode ``e`` is the first episode of an env seeded ``seed + e`` (one batch);
+    ``env_kwargs`` go to :func:`soccer2d.make_vec` (e.g. ``academy_rule=True``).
     """
-    env = soccer2d.make_vec(drill, episodes, seed=seed, controlled=())
+    env = soccer2d.make_vec(drill, episodes, seed=seed, controlled=(), **env_kwargs)
     env.reset()
     side = 0  # the attackers are team 0 in the academy drills
     ret, running = np.zeros(episodes), np.ones(episodes, dtype=bool)
@@ -147,12 +164,13 @@ def evaluate_bots(drill: str, episodes: int, seed: int) -> np.ndarray:
 
 def _baseline(config: dict, seed: int) -> dict:
     drill, episodes, eval_seed = config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0)
+    rules = RULES[rules_of(config)]
     if config["learner"] == "bots":
-        returns = evaluate_bots(drill, episodes, eval_seed)
+        returns = evaluate_bots(drill, episodes, eval_seed, **rules)
     else:  # a fresh table acting greedily = uniformly random actions (ties broken by its rng)
         team = build("concurrent", drill, seed=seed)
-        returns = evaluate(team, episodes=episodes, seed=eval_seed)["returns"]
-    return {"curve_t": [], "curve_reward": [], "player_curves": {},
+        returns = evaluate(team, episodes=episodes, seed=eval_seed, **rules)["returns"]
+    return {"rules": rules_of(config), "curve_t": [], "curve_reward": [], "player_curves": {},
             "eval_returns": [float(x) for x in returns], "timesteps": 0, "train_seconds": 0.0,
             "timesteps_per_s": 0.0, "obs": config["obs"], "learner": config["learner"],
             "simulated_timesteps": 0, "players": list(scenario_players(drill))}
@@ -165,10 +183,11 @@ def _tabular(config: dict, seed: int) -> dict:
     steps = -(-_int(config, "timesteps") // n_envs)  # whole batched steps
     total = steps * n_envs
     kwargs = _learner_kwargs(config, steps)
-    env_kwargs = {"rewards": config["rewards"]}
+    rules = RULES[rules_of(config)]
+    env_kwargs = {"rewards": config["rewards"], **rules}
     learner_seed, env_seed = np.random.SeedSequence(seed).spawn(2)
     players = scenario_players(drill)
-    out: dict[str, Any] = {"player_curves": {}, "players": list(players)}
+    out: dict[str, Any] = {"player_curves": {}, "players": list(players), "rules": rules_of(config)}
     t0 = time.perf_counter()
     if mode == "independent_with_bots":
         teams, histories = train_independent(drill, players, steps, seed=learner_seed, num_envs=n_envs,
@@ -186,7 +205,7 @@ def _tabular(config: dict, seed: int) -> dict:
             by_player = dict(zip(players, teams))
             out["partial_evals"] = {
                 name: [float(x) for x in evaluate(combine([by_player[p] for p in ps]), episodes=episodes,
-                                                  seed=eval_seed)["returns"]]
+                                                  seed=eval_seed, **rules)["returns"]]
                 for name, ps in PARTIAL_TEAMS.items()}
         simulated = total * len(players)
     else:
@@ -196,7 +215,7 @@ def _tabular(config: dict, seed: int) -> dict:
         seconds = time.perf_counter() - t0
         curve_t, curve_reward = window_curve(history["timestep"], history["scoring"], total, points)
         simulated = total
-    returns = evaluate(team, episodes=episodes, seed=eval_seed)["returns"]
+    returns = evaluate(team, episodes=episodes, seed=eval_seed, **rules)["returns"]
     out.update({"curve_t": curve_t, "curve_reward": curve_reward,
                 "eval_returns": [float(x) for x in returns], "timesteps": total,
                 "train_seconds": seconds, "timesteps_per_s": simulated / max(seconds, 1e-9),
@@ -215,7 +234,7 @@ def _ppo(config: dict, seed: int) -> dict:
                        obs=config["obs"], n_envs=_int(config, "n_envs"),
                        curve_points=_int(config, "curve_points"),
                        eval_episodes=_int(config, "eval_episodes"),
-                       ppo_kwargs=config.get("ppo_kwargs"))
+                       ppo_kwargs=config.get("ppo_kwargs"), env_kwargs=RULES[rules_of(config)] or None)
     # a window without an episode end is NaN there; JSON has no NaN, the record says None
     record["curve_reward"] = _none_for_nan(record["curve_reward"])
     record["player_curves"] = {p: _none_for_nan(c) for p, c in record["player_curves"].items()}
@@ -251,13 +270,15 @@ def run_trial(config: dict, seed: int) -> dict:
         ``curve_points``, ``eval_episodes``, ``eval_seed``; tabular learners also
         ``rewards``, ``alpha``, ``gamma``, ``epsilon_start``, ``epsilon_end``,
         ``epsilon_fraction`` (of the batched steps over which epsilon falls linearly),
-        ``initial_value`` and ``partial``; PPO ``ppo_kwargs``.
+        ``initial_value`` and ``partial``; PPO ``ppo_kwargs``; optional ``rules``
+        (:data:`RULES`).
     seed : int
         ``SeedSequence(seed)`` spawns the learners' and the env's seeds.
     """
     drill, learner = config.get("drill"), config.get("learner")
     if drill not in DRILLS:
         raise ValueError(f"config['drill'] must be one of {DRILLS}, got {drill!r}")
+    rules_of(config)
     if learner not in LEARNER_NAMES:
         raise ValueError(f"config['learner'] must be one of {LEARNER_NAMES}, got {learner!r}")
     if learner in BASELINES:

@@ -130,6 +130,30 @@ class Geometry:
 
 
 @jit
+def _first_crossing(sx, sy, ex, ey, L, W):
+    """``(t, kind)`` where the segment from (sx, sy) to (ex, ey) first crosses a line.
+
+    ``t`` is the fraction of the segment travelled; ``kind`` is 0 (no line),
+    1 (a touchline), 2 (the right goal line) or 3 (the left one).
+    """
+    dx, dy = ex - sx, ey - sy
+    t_cross, kind = np.inf, 0
+    if sx <= L and ex > L:
+        t_cross, kind = (L - sx) / dx, 2
+    elif sx >= -L and ex < -L:
+        t_cross, kind = (-L - sx) / dx, 3
+    if sy <= W and ey > W:
+        t = (W - sy) / dy
+        if t < t_cross:
+            t_cross, kind = t, 1
+    elif sy >= -W and ey < -W:
+        t = (-W - sy) / dy
+        if t < t_cross:
+            t_cross, kind = t, 1
+    return t_cross, kind
+
+
+@jit
 def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, last_touch,
                  score, step_count, cooldown, stun, pressure, sprint, dribble, keys, counters,
                  c_move, c_sprint, c_dribble, c_face, c_kick, c_kick_vel, c_kick_loft,
@@ -250,10 +274,8 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
 
         # 6. Lines: where the path first crosses a goal line or a touchline.
         L, W = prm[_HL], prm[_HW]
-        t_cross = np.inf
-        kind = 0  # 1 touchline, 2 right goal line, 3 left goal line
-        started_out = abs(bx0) > L or abs(by0) > W
-        if started_out:
+        dead = abs(bx0) > L or abs(by0) > W
+        if dead:
             # The ball starts the step beyond a line (won by a player standing
             # outside the lines): out of play where it is, even if its owner
             # turned or kicked it back inside this step.
@@ -261,18 +283,16 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
             t_cross = 0.0
             kind = 2 if sx > L else (3 if sx < -L else 1)
         else:
-            if sx <= L and ex > L:
-                t_cross, kind = (L - sx) / dx, 2
-            elif sx >= -L and ex < -L:
-                t_cross, kind = (-L - sx) / dx, 3
-            if sy <= W and ey > W:
-                t = (W - sy) / dy
-                if t < t_cross:
-                    t_cross, kind = t, 1
-            elif sy >= -W and ey < -W:
-                t = (-W - sy) / dy
-                if t < t_cross:
-                    t_cross, kind = t, 1
+            t_cross, kind = np.inf, 0
+            if o >= 0 and kicker >= 0:
+                # Dribbled to the foot, then kicked: the dribble may already have
+                # carried the ball over a line, and then it is out (or in) there.
+                t_cross, kind = _first_crossing(bx0, by0, sx, sy, L, W)
+                if kind > 0:
+                    sx, sy = bx0 + (sx - bx0) * t_cross, by0 + (sy - by0) * t_cross
+                    t_cross, dead = 0.0, True
+            if kind == 0:
+                t_cross, kind = _first_crossing(sx, sy, ex, ey, L, W)
         goal, out = -1, NO_OUT
         cx, cy = ex, ey
         if kind > 0:
@@ -317,9 +337,10 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
                     px, py = pos[b, p, 0], pos[b, p, 1]
                     if box_x_lo[p] <= px <= box_x_hi[p] and abs(py) <= prm[_BOXW]:
                         prob = max(prob, prm[_PCATCH])
-            if tp > t_cross or started_out:
+            if tp > t_cross or dead:
                 # Nobody wins a ball after it crossed a line, nor one already beyond
-                # it (else two players beyond a line could tackle it back and forth).
+                # it (else two players beyond a line could tackle it back and forth),
+                # nor one dribbled over a line before the kick.
                 prob = 0.0
             if noise:
                 success = _rng.draw(base, p) < prob

@@ -231,3 +231,78 @@ def test_ppo_run_returns_the_shared_record():
                    "timesteps": 2048, "n_envs": 4, "curve_points": 4, "eval_episodes": 10,
                    "ppo_kwargs": {}}, 0)
     assert set(RECORD_KEYS) <= set(r) and len(r["eval_returns"]) == 10 and r["learner"] == "ppo"
+
+
+# --- episode rules: the paper's and GRF's academy rule ------------------------------------------
+
+
+def test_rules_are_checked():
+    with pytest.raises(ValueError, match="must be one of"):
+        run_trial({**TINY, "drill": "academy_1_vs_1", "mode": "concurrent", "rules": "grf"}, 0)
+
+
+def test_academy_rule_reaches_every_env_of_a_run(monkeypatch):
+    import soccer2d
+    calls = []
+    real = soccer2d.make_vec
+
+    def spy(*args, **kwargs):
+        calls.append(kwargs.get("academy_rule", False))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(soccer2d, "make_vec", spy)
+    for mode in ("concurrent", "independent_with_bots"):
+        calls.clear()
+        r = run_trial({**TINY, "drill": "academy_3_vs_1", "mode": mode, "rules": "academy"}, 1)
+        assert r["rules"] == "academy"
+        # training env(s), the evaluation and, for independent agents, the partial evaluations
+        assert len(calls) >= (1 + 3 + 2 if mode == "independent_with_bots" else 2) and all(calls)
+    calls.clear()
+    run_trial({**TINY, "drill": "academy_1_vs_1", "mode": "concurrent"}, 1)
+    assert calls and not any(calls)  # the paper's rules by default
+
+
+def test_academy_rule_only_cuts_episodes_short():
+    # Same env seeds, same bots: an episode plays out identically until its first change of
+    # possession, where the academy rule ends it with 0; so each return is the paper's or 0.
+    base = {"mode": "baseline", "learner": "bots", "obs": "tabular", "eval_episodes": 200,
+            "eval_seed": 1_000_000, "drill": "academy_1_vs_1"}
+    paper = np.array(run_trial(base, 0)["eval_returns"])
+    academy = np.array(run_trial({**base, "rules": "academy"}, 0)["eval_returns"])
+    assert np.all((academy == paper) | (academy == 0.0))
+    assert (academy != paper).sum() > 0  # the rule did end some episodes early
+
+
+def test_rules_table_pools_seeds_and_pairs_the_rules():
+    from paper_repro.coordination_rules import render_rules, rules_table
+    q = {"drill": "academy_2_vs_1", "mode": "concurrent", "learner": "q", "obs": "tabular"}
+    rnd = {"drill": "academy_2_vs_1", "mode": "baseline", "learner": "random", "obs": "tabular"}
+    pairs = [(q, {"eval_returns": [1.0, -1.0, 0.0, -1.0]}), (q, {"eval_returns": [-1.0, -1.0]}),
+             ({**q, "rules": "academy"}, {"eval_returns": [0.0, 1.0]}),
+             ({**q, "mode": "centralized"}, {"eval_returns": [1.0]}),      # mode not compared
+             (rnd, {"eval_returns": [-1.0]})]                               # no academy twin
+    rows = rules_table(pairs, ["concurrent"])
+    assert [(x["team"], x["rules"]) for x in rows] == [("q concurrent", "paper"), ("q concurrent", "academy")]
+    p, a = rows
+    assert (p["seeds"], p["episodes"], p["won"], p["lost"]) == (2, 6, 1 / 6, 4 / 6)
+    assert p["mean"] == pytest.approx(-3 / 6) and (a["mean"], a["won"], a["lost"]) == (0.5, 0.5, 0.0)
+    text = render_rules(rows)
+    assert text.count("| academy_2_vs_1 | q concurrent |") == 2 and "academy rule" in text
+    assert render_rules([]) == ""
+
+
+def test_tiny_profile_with_the_sensitivity_runs(tmp_path):
+    profile = _tiny_profile()
+    profile.update({"drills": ["academy_1_vs_1"], "sensitivity": {"rules": "academy", "modes": ["concurrent"]}})
+    runs = coordination.runs(profile)
+    academy = [r for r in runs if r.config.get("rules") == "academy"]
+    assert len(academy) == 2 + 1 + 1  # concurrent x 2 seeds, random x 1 seed, bots
+    results = run_sweep(coordination.run_one, runs, tmp_path, backend="serial", progress=False)
+    summary = coordination.summarize(results, profile, tmp_path)
+    json.dumps(summary, allow_nan=False)
+    # the main groups hold the paper's rules only; the rules table both
+    assert all(g["n_seeds"] == 2 for g in summary["groups"])
+    assert {(x["team"], x["rules"]) for x in summary["rules"]} == {
+        (t, r) for t in ("q concurrent", "random", "bots") for r in ("paper", "academy")}
+    text = coordination.report_section(summary)
+    assert "GRF's academy rule (sensitivity)" in text

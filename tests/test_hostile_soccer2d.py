@@ -395,6 +395,7 @@ def _config_property(kw: dict, scenario: str) -> None:
 @example({"dt": 5e-324}, "full_match")                 # ZeroDivisionError / NaN
 @example({"length": np.int64(100)}, "academy_3_vs_1")  # a numpy int was refused
 @example({"kick_noise_deg": True}, "academy_3_vs_1")   # a bool was taken for 1
+@example({"dt": 6}, "passing_drill")   # a ball dribbled over the line, then kicked, stayed in
 def test_config(kw, scenario):
     _config_property(kw, scenario)
 
@@ -403,6 +404,7 @@ def test_config(kw, scenario):
 @slow(150)
 @given(config_kwargs(), st.sampled_from(["academy_3_vs_1", "full_match", "goalie_drill",
                                          "passing_drill", "academy_1_vs_1"]))
+@example({"dt": 6}, "passing_drill")  # a ball dribbled over the line, then kicked, stayed in
 def test_config_slow(kw, scenario):
     _config_property(kw, scenario)
 

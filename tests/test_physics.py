@@ -284,6 +284,32 @@ def test_ball_won_beyond_a_line_goes_out_next_step():
     assert ev.out[0] == OUT_GOAL_LINE and s.ball_owner[0] == -1
 
 
+@pytest.mark.parametrize("y, goal", [(10.0, False), (0.0, True)])
+def test_ball_dribbled_over_a_line_then_kicked_back_is_out_there(y, goal):
+    # The dribbler runs from x = 51.8 to 52.4 (6 m/s for 0.1 s), so the ball at his feet
+    # goes from 52.3 to 52.9, over the goal line; the same step he kicks it back. The
+    # dribble already took it over the line: out (or a goal) where it crossed, not back
+    # in play (it was, when the path started at the kicker's foot).
+    s, geo = world([(51.8, y)], [0])
+    s.facing[0, 0] = [1.0, 0.0]
+    s.vel[0, 0] = [6.0, 0.0]
+    s.ball_owner[0] = 0
+    s.last_touch[0] = 0
+    s.ball_pos[0] = [52.3, y]
+    c = Controls.idle(1, 1)
+    c.move[0, 0] = [1.0, 0.0]
+    c.kick[0, 0] = True
+    c.kick_vel[0, 0] = [-20.0, 0.0]
+    ev = step(s, c, geo)
+    assert ev.kicker[0] == 0
+    np.testing.assert_allclose(s.ball_pos[0], [geo.pitch.half_length, y])
+    np.testing.assert_allclose(s.ball_vel[0], [0.0, 0.0])
+    if goal:
+        assert ev.goal[0] == 0 and ev.out[0] == NO_OUT and s.score[0, 0] == 1
+    else:
+        assert ev.goal[0] == -1 and ev.out[0] == OUT_GOAL_LINE and s.score.sum() == 0
+
+
 def test_kick_speed_capped_at_max():
     s, geo = world([(0.0, 0.0)], [0])
     s.ball_owner[0] = 0
