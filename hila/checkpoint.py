@@ -31,7 +31,9 @@ The kinds of object, and what is saved of each:
 ``env``
     a :class:`soccer2d.env.VecEnv`, or the Gymnasium / PettingZoo env around
     one (:func:`soccer2d.checkpoint.env_state`: world state, per-env random keys
-    and counters, frame stacks, scores; the wrapper's ``np_random`` and flags).
+    and counters, frame stacks, scores; the wrapper's ``np_random`` and flags),
+    or a :class:`soccer2d.grid.GridSoccer` (its states, deadlines, the random
+    numbers drawn ahead and its Generator).
 ``generator``
     a ``numpy.random.Generator`` (its bit generator's state).
 
@@ -62,6 +64,7 @@ from hila.learners._state import Stateful
 from hila.learners.transition_model import TransitionModel
 from soccer2d import checkpoint as _ck
 from soccer2d.env import VecEnv
+from soccer2d.grid import GridSoccer
 from soccer2d.gym_env import Soccer2DEnv
 from soccer2d.pettingzoo_env import Soccer2DParallelEnv
 
@@ -192,7 +195,7 @@ def set_cycle_state(cycle: HilaCycle, arrays: Mapping[str, np.ndarray],
 def _kind(obj: Any) -> str:
     if isinstance(obj, HilaCycle):
         return "cycle"
-    if isinstance(obj, (VecEnv, Soccer2DEnv, Soccer2DParallelEnv)):
+    if isinstance(obj, (VecEnv, Soccer2DEnv, Soccer2DParallelEnv, GridSoccer)):
         return "env"
     if isinstance(obj, np.random.Generator):
         return "generator"
@@ -202,7 +205,7 @@ def _kind(obj: Any) -> str:
         return "learner"
     raise TypeError(f"cannot checkpoint a {type(obj).__name__}: allowed are hila learners, "
                     "TransitionModel, HilaCycle, soccer2d envs (VecEnv, Soccer2DEnv, "
-                    "Soccer2DParallelEnv) and numpy Generator")
+                    "Soccer2DParallelEnv, GridSoccer) and numpy Generator")
 
 
 def _state_of(obj: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

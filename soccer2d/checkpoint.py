@@ -63,7 +63,10 @@ env (:class:`~soccer2d.pettingzoo_env.Soccer2DParallelEnv`) are saved the same
 way: their VecEnv's entries, plus meta ``wrapper`` (``"gymnasium"`` /
 ``"pettingzoo"``) and ``wrapper_state``: ``np_random`` (its bit generator state,
 or null before the first reset) and ``seeded`` (Gymnasium) or the live
-``agents`` (PettingZoo).
+``agents`` (PettingZoo). A :class:`~soccer2d.grid.GridSoccer` is saved in the
+same format with meta ``wrapper`` ``"grid"`` and the entries listed in
+:mod:`soccer2d.grid.checkpoint` (its states, deadlines, the random numbers
+drawn ahead and its Generator).
 """
 
 from __future__ import annotations
@@ -362,6 +365,15 @@ def _env_config(env: Any) -> dict[str, Any]:
             "time_limit": int(env.time_limit), "autoreset": bool(env.autoreset)}
 
 
+def _grid_module(env: Any) -> Any:
+    """:mod:`soccer2d.grid.checkpoint` if ``env`` is a grid game, else None."""
+    from .grid import GridSoccer
+    if not isinstance(env, GridSoccer):
+        return None
+    from .grid import checkpoint as grid_checkpoint
+    return grid_checkpoint
+
+
 def _wrapper(env: Any) -> tuple[Optional[str], Any]:
     """(``None`` | ``"gymnasium"`` | ``"pettingzoo"``, the VecEnv inside)."""
     from .env import VecEnv
@@ -373,8 +385,8 @@ def _wrapper(env: Any) -> tuple[Optional[str], Any]:
         return "gymnasium", env.vec
     if isinstance(env, Soccer2DParallelEnv):
         return "pettingzoo", env.vec
-    raise TypeError("env must be a soccer2d VecEnv, Soccer2DEnv (Gymnasium) or "
-                    f"Soccer2DParallelEnv (PettingZoo), got {type(env).__name__}")
+    raise TypeError("env must be a soccer2d VecEnv, Soccer2DEnv (Gymnasium), "
+                    f"Soccer2DParallelEnv (PettingZoo) or GridSoccer, got {type(env).__name__}")
 
 
 def _wrapper_state(kind: Optional[str], env: Any) -> Optional[dict[str, Any]]:
@@ -425,9 +437,10 @@ def env_state(env: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
 
     Parameters
     ----------
-    env : VecEnv, Soccer2DEnv (Gymnasium) or Soccer2DParallelEnv (PettingZoo)
-        For the last two, their VecEnv plus their ``np_random`` state and
-        episode flags (``meta["wrapper"]``).
+    env : VecEnv, Soccer2DEnv (Gymnasium), Soccer2DParallelEnv (PettingZoo) or GridSoccer
+        For the Gymnasium and PettingZoo envs, their VecEnv plus their
+        ``np_random`` state and episode flags (``meta["wrapper"]``); for a grid
+        game, :func:`soccer2d.grid.checkpoint.grid_state`.
 
     Returns
     -------
@@ -435,6 +448,9 @@ def env_state(env: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         Copies of the arrays (see the table in the module docstring) and the
         JSON-able scalars.
     """
+    grid = _grid_module(env)
+    if grid is not None:
+        return grid.grid_state(env)
     kind, vec = _wrapper(env)
     wrapped = _wrapper_state(kind, env)
     env = vec
@@ -467,6 +483,10 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
         The type, the configuration, an array's shape or dtype differs, or an
         array is missing. Nothing is changed then.
     """
+    grid = _grid_module(env)
+    if grid is not None:
+        grid.set_grid_state(env, arrays, meta, source)
+        return
     kind, vec = _wrapper(env)
     if meta.get("wrapper") != kind:
         raise ValueError(f"{source}: the saved env is a {meta.get('wrapper') or 'VecEnv'} env, "
@@ -508,7 +528,10 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
 
 
 def save_env(path: str | os.PathLike, env: Any) -> Path:
-    """Write a VecEnv's (or Gymnasium / PettingZoo env's) state atomically to ``path`` (format ``soccer2d.vec_env`` v1)."""
+    """Write an env's state atomically to ``path`` (format ``soccer2d.vec_env`` v1).
+
+    ``env``: a VecEnv, a Gymnasium or PettingZoo env of soccer2d, or a GridSoccer.
+    """
     arrays, meta = env_state(env)
     return save(path, arrays, format=ENV_FORMAT, version=ENV_VERSION, meta=meta)
 

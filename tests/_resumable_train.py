@@ -1,12 +1,14 @@
 """A resumable training run, for the kill-and-resume tests (``tests/test_kill_resume.py``).
 
-    python tests/_resumable_train.py OUT --mode {q,hila} --steps N --every K [--seed S]
+    python tests/_resumable_train.py OUT --mode {q,hila,grid} --steps N --every K [--seed S]
 
 ``q``: tabular Q-learning (linear epsilon schedule) on a batch of 8
 ``goalie_drill`` envs (random placements: the per-env random streams are used),
 ``N`` batch steps. ``hila``: HILA cycles (:class:`hila.cycle.HilaCycle`) with
 Q-learning agents and their count models on a 4-agent coordination game with
-3 contexts (:class:`hila.envs.matrix_game.KeyAgentsGame`), ``N`` cycles.
+3 contexts (:class:`hila.envs.matrix_game.KeyAgentsGame`), ``N`` cycles. ``grid``:
+tabular Q-learning for player A of one game of Littman's grid soccer (draws and a
+step limit on), against a uniformly random B, ``N`` steps.
 
 Every ``K`` steps the whole run (learner / cycle, env, generator, history,
 step counter) is written to ``OUT/checkpoint.npz`` with
@@ -30,6 +32,7 @@ from hila.envs.matrix_game import KeyAgentsGame
 from hila.learners import QLearner
 from hila.schedules import linear
 from soccer2d.env import VecEnv
+from soccer2d.grid import GridSoccer
 
 N_ENVS = 8
 
@@ -43,6 +46,12 @@ def build(mode: str, seed: int) -> tuple[dict, dict]:
                      rng=rng)
         obs, _ = vec.reset()
         return {"learner": q, "env": vec, "rng": rng}, {"obs": obs[:, 0].astype(np.int64)}
+    if mode == "grid":
+        game = GridSoccer(1, draw_probability=0.01, max_steps=40)
+        states, _ = game.reset(seed=seed)
+        q = QLearner(game.n_states, 5, alpha=0.3, gamma=0.9, epsilon=linear(1.0, 0.1, 20000),
+                     rng=rng)
+        return {"learner": q, "env": game, "rng": rng}, {"obs": states}
     env = KeyAgentsGame(n_agents=4, n_actions=3, key_agents=(0, 2), n_contexts=3)
     agents = make_q_agents(env, rng, epsilon=linear(1.0, 0.05, 300))
     cycle = HilaCycle(env, agents)
@@ -62,6 +71,18 @@ def q_step(objects: dict, arrays: dict, t: int) -> None:
     arrays["ended"][t] = int(info["done"].sum())
 
 
+def grid_step(objects: dict, arrays: dict, t: int) -> None:
+    q, game, rng = objects["learner"], objects["env"], objects["rng"]
+    s = arrays["obs"]
+    a = np.stack([q.act(s), rng.integers(0, 5, size=1)], axis=1)
+    states, r, terminated, truncated, info = game.step(a)
+    s_next = np.where(truncated, info["final_states"], states)
+    q.update(s, a[:, 0], r[:, 0], s_next, terminated)
+    arrays["obs"] = states
+    arrays["reward"][t] = float(r[0, 0])
+    arrays["ended"][t] = int(terminated[0] or truncated[0])
+
+
 def hila_step(objects: dict, arrays: dict, t: int) -> None:
     rec = objects["cycle"].run_cycle(objects["rng"])
     arrays["reward"][t] = rec.total_reward
@@ -71,7 +92,7 @@ def hila_step(objects: dict, arrays: dict, t: int) -> None:
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("out", type=Path)
-    p.add_argument("--mode", choices=("q", "hila"), default="q")
+    p.add_argument("--mode", choices=("q", "hila", "grid"), default="q")
     p.add_argument("--steps", type=int, required=True)
     p.add_argument("--every", type=int, required=True)
     p.add_argument("--seed", type=int, default=0)
@@ -87,7 +108,7 @@ def main(argv: list[str]) -> int:
         arrays, meta = resumed
         start = int(meta["step"])
     print(f"ready {start}", flush=True)
-    step = q_step if args.mode == "q" else hila_step
+    step = {"q": q_step, "hila": hila_step, "grid": grid_step}[args.mode]
     for t in range(start, args.steps):
         step(objects, arrays, t)
         if (t + 1) % args.every == 0:

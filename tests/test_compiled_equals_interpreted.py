@@ -42,3 +42,25 @@ def test_interpreted_kernels_match_compiled():
     np.testing.assert_allclose(a["ball"], b["ball"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(a["obs"], b["obs"], rtol=0, atol=1e-6)
     assert a["total"] == b["total"]
+
+
+def test_a_changed_source_drops_the_compiled_cache(tmp_path):
+    # numba checks only the compiled function's own file; the fingerprint of every source
+    # makes an edit of a callee in another module drop the stale machine code.
+    from soccer2d._jit import drop_stale_cache
+    pkg = tmp_path / "pkg"
+    (pkg / "__pycache__").mkdir(parents=True)
+    (pkg / "physics.py").write_text("X = 1\n")
+    stamp = pkg / "__pycache__" / "stamp"
+
+    def cache_files():
+        for name in ("env.kernel-1.py311.nbi", "env.kernel-1.py311.1.nbc"):
+            (pkg / "__pycache__" / name).write_bytes(b"machine code")
+        return sorted(p.name for p in (pkg / "__pycache__").glob("*.nb?"))
+
+    assert len(cache_files()) == 2
+    assert drop_stale_cache(pkg, stamp) is True and not list(pkg.glob("__pycache__/*.nb?"))
+    assert len(cache_files()) == 2
+    assert drop_stale_cache(pkg, stamp) is False and len(list(pkg.glob("__pycache__/*.nb?"))) == 2
+    (pkg / "physics.py").write_text("X = 2\n")  # an edited rule
+    assert drop_stale_cache(pkg, stamp) is True and not list(pkg.glob("__pycache__/*.nb?"))

@@ -36,6 +36,7 @@ from hila import checkpoint as hck
 from hila.layers import Skill, SkillLibrary
 from hila.learners import QLearner
 from soccer2d import checkpoint as sck
+from soccer2d.grid import GridSoccer
 
 from hostile_strategies import (
     fast,
@@ -93,6 +94,27 @@ def played_env() -> soccer2d.VecEnv:
     return env
 
 
+def make_grid() -> GridSoccer:
+    return GridSoccer(3, draw_probability=0.1, max_steps=7)
+
+
+def played_grid() -> GridSoccer:
+    g = make_grid()
+    g.reset(seed=4)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        g.step(rng.integers(0, 5, (3, 2)))
+    return g
+
+
+def loader_for(target: str, path):
+    """Load ``path`` as a file of ``target`` into a fresh object."""
+    return {"library": lambda: SkillLibrary.load(path),
+            "learner": lambda: hck.load_learner(path, make_learner()),
+            "env": lambda: sck.load_env(path, make_env()),
+            "grid": lambda: sck.load_env(path, make_grid())}[target]
+
+
 def learner_snapshot(q: QLearner) -> dict:
     st_ = q.state_dict()
     return {"Q": st_["arrays"]["Q"].tobytes(), "counters": st_["counters"],
@@ -113,14 +135,16 @@ def library_snapshot(lib: SkillLibrary) -> dict:
 @pytest.fixture(scope="module")
 def originals(workdir):
     paths = {"library": workdir / "library.npz", "learner": workdir / "learner.npz",
-             "env": workdir / "env.npz"}
+             "env": workdir / "env.npz", "grid": workdir / "grid.npz"}
     make_library().save(paths["library"])
     hck.save_learner(paths["learner"], trained_learner())
     sck.save_env(paths["env"], played_env())
+    sck.save_env(paths["grid"], played_grid())
     return {k: p.read_bytes() for k, p in paths.items()}
 
 
-HEADER = {"library": "metadata", "learner": sck.HEADER_KEY, "env": sck.HEADER_KEY}
+HEADER = {"library": "metadata", "learner": sck.HEADER_KEY, "env": sck.HEADER_KEY,
+          "grid": sck.HEADER_KEY}
 
 
 # --- damage -------------------------------------------------------------------------------
@@ -271,6 +295,19 @@ def _load_property(target: str, case, originals, workdir) -> None:
             hck.save_learner(workdir / "resaved_learner.npz", q)
             hck.load_learner(workdir / "resaved_learner.npz", make_learner())
         return
+    if target == "grid":
+        g = played_grid()
+        before = env_snapshot(g)
+        ok, res = outcome(lambda: sck.load_env(path, g), names=("grid", "env", "checkpoint"))
+        if not ok or byte_level:
+            assert env_snapshot(g) == before, f"{case[0]}: the grid game changed or loaded something else"
+            return
+        if g._rng is not None:  # a valid state: it plays on, within its states
+            states, *_ = g.step(np.zeros((3, 2), dtype=np.int64))
+            assert ((states >= 0) & (states < g.n_states)).all()
+        sck.save_env(workdir / "resaved_grid.npz", g)
+        sck.load_env(workdir / "resaved_grid.npz", make_grid())
+        return
     env = played_env()
     before = env_snapshot(env)
     ok, res = outcome(lambda: sck.load_env(path, env), names=("env", "checkpoint"))
@@ -291,7 +328,7 @@ def _load_property(target: str, case, originals, workdir) -> None:
         sck.load_env(workdir / "resaved_env.npz", make_env())
 
 
-TARGETS = ("library", "learner", "env")
+TARGETS = ("library", "learner", "env", "grid")
 
 
 @fast(150)
@@ -339,9 +376,7 @@ def test_object_array_is_refused_not_unpickled(workdir, originals):
         entries[name] = np.array([Evil()], dtype=object)
         path = workdir / f"evil_{target}.npz"
         np.savez(path, **entries)
-        loader = {"library": lambda: SkillLibrary.load(path),
-                  "learner": lambda: hck.load_learner(path, make_learner()),
-                  "env": lambda: sck.load_env(path, make_env())}[target]
+        loader = loader_for(target, path)
         with pytest.raises(ValueError, match="(?i)pickle"):
             loader()
         assert not marker.exists(), f"{target}: the pickle payload ran"
@@ -380,9 +415,7 @@ def test_damaged_npy_header_is_refused(workdir, originals):
         k = data.index(b"}", data.index(b"'descr': '<U")) + 2   # the padding after the dict
         path = workdir / f"bad_header_{target}.npz"
         path.write_bytes(data[:k] + b"[(" + data[k + 2:])
-        loader = {"library": lambda: SkillLibrary.load(path),
-                  "learner": lambda: hck.load_learner(path, make_learner()),
-                  "env": lambda: sck.load_env(path, make_env())}[target]
+        loader = loader_for(target, path)
         ok, _ = outcome(loader, names=("checkpoint", "library"))
         assert not ok, target
         count("files.damaged_npy_header")

@@ -28,7 +28,7 @@ from soccer2d.checkpoint import HEADER_KEY, read_npz
 SCRIPT = Path(__file__).with_name("_resumable_train.py")
 ROOT = SCRIPT.parent.parent
 #: (steps, checkpoint every); the kills fall within the uninterrupted run's measured duration
-RUNS = {"q": (1500, 25), "hila": (800, 10)}
+RUNS = {"q": (1500, 25), "hila": (800, 10), "grid": (20000, 250)}
 TIMEOUT = 120
 
 
@@ -123,7 +123,7 @@ def _check_run_really_ran(mode: str, result: tuple[dict, dict]) -> None:
     steps = RUNS[mode][0]
     assert header["meta"]["extra"]["step"] == steps
     assert arrays["extra/ended"].sum() > 10  # episodes / cycles really ended
-    if mode == "q":
+    if mode in ("q", "grid"):
         assert np.count_nonzero(arrays["learner/Q"]) > 100
         assert header["meta"]["objects"]["learner"]["counters"]["n_updates"] == steps
     else:
@@ -150,15 +150,15 @@ def _trials(uninterrupted, tmp_path, mode: str, n_trials: int, n_kills: int, see
     return passed
 
 
-@pytest.mark.parametrize("mode", ["q", "hila"])
+@pytest.mark.parametrize("mode", ["q", "hila", "grid"])
 def test_killed_and_resumed_training_ends_with_the_uninterrupted_bytes(uninterrupted, tmp_path,
                                                                        mode):
     assert _trials(uninterrupted, tmp_path, mode, n_trials=1, n_kills=3,
-                   seed=11 if mode == "q" else 12) == 1
+                   seed={"q": 11, "hila": 12, "grid": 13}[mode]) == 1
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", ["q", "hila"])
+@pytest.mark.parametrize("mode", ["q", "hila", "grid"])
 def test_many_kill_and_resume_trials(uninterrupted, tmp_path, mode):
     assert _trials(uninterrupted, tmp_path, mode, n_trials=8, n_kills=5,
-                   seed=21 if mode == "q" else 22) == 8
+                   seed={"q": 21, "hila": 22, "grid": 23}[mode]) == 8
