@@ -69,7 +69,7 @@ def render_rules(rows: list[dict]) -> str:
     """Markdown of :func:`rules_table` (empty string when no team ran under both rules)."""
     if not rows:
         return ""
-    lines = ["### The drills under GRF's academy rule (sensitivity)", "",
+    lines = ["", "### The drills under GRF's academy rule (sensitivity)", "",
              ("Same drills, learners and evaluation episodes, with the episode rules changed for "
               "training and evaluation alike: " + "; ".join(f"`{k}`: {v}" for k, v in _RULES_TEXT.items())
               + ". Won / lost: the share of evaluation episodes (pooled over seeds) with a goal for / "
