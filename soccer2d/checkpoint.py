@@ -98,6 +98,7 @@ __all__ = [
     "set_generator_state",
     "env_state",
     "set_env_state",
+    "check_config",
     "save_env",
     "load_env",
 ]
@@ -492,13 +493,7 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
         raise ValueError(f"{source}: the saved env is a {meta.get('wrapper') or 'VecEnv'} env, "
                          f"this one a {kind or 'VecEnv'} env")
     outer, env = env, vec
-    want, got = _env_config(env), meta.get("config")
-    if not isinstance(got, Mapping):
-        raise ValueError(f"{source}: no env configuration in the metadata")
-    diff = {k: (got.get(k), v) for k, v in want.items() if got.get(k) != v}
-    if diff:
-        raise ValueError(f"{source}: the saved env differs from this one in "
-                         + ", ".join(f"{k} (saved {a!r}, this env {b!r})" for k, (a, b) in diff.items()))
+    check_config(_env_config(env), meta, source, "env")
     for name, (shape, dtype) in _expected_env_arrays(env).items():
         if name not in arrays:
             raise ValueError(f"{source}: missing array {name!r}")
@@ -525,6 +520,20 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
     env._stack = None if stack is None else np.array(stack)
     env._reset_seed = seed
     env._needs_reset = meta["needs_reset"]
+
+
+def check_config(want: Mapping[str, Any], meta: Mapping[str, Any], source: str, what: str) -> None:
+    """Raise ValueError unless ``meta["config"]`` equals ``want``, naming every field that differs.
+
+    ``what`` names the object in the message ("env", "game": "this env 3").
+    """
+    got = meta.get("config")
+    if not isinstance(got, Mapping):
+        raise ValueError(f"{source}: no {what} configuration in the metadata")
+    diff = {k: (got.get(k), v) for k, v in want.items() if got.get(k) != v}
+    if diff:
+        raise ValueError(f"{source}: the saved {what} differs from this one in "
+                         + ", ".join(f"{k} (saved {a!r}, this {what} {b!r})" for k, (a, b) in diff.items()))
 
 
 def save_env(path: str | os.PathLike, env: Any) -> Path:

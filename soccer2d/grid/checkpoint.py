@@ -31,7 +31,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..checkpoint import generator_state, set_generator_state
+from ..checkpoint import check_config, generator_state, set_generator_state
 from .game import GridSoccer, _Chance
 
 __all__ = ["grid_state", "set_grid_state"]
@@ -95,13 +95,7 @@ def set_grid_state(env: GridSoccer, arrays: Mapping[str, np.ndarray], meta: Mapp
     if meta.get("wrapper") != "grid":
         raise ValueError(f"{source}: the saved env is a {meta.get('wrapper') or 'VecEnv'} env, "
                          "this one a grid env")
-    want, got = _config(env), meta.get("config")
-    if not isinstance(got, Mapping):
-        raise ValueError(f"{source}: no env configuration in the metadata")
-    diff = {k: (got.get(k), v) for k, v in want.items() if got.get(k) != v}
-    if diff:
-        raise ValueError(f"{source}: the saved grid game differs from this one in "
-                         + ", ".join(f"{k} (saved {a!r}, this game {b!r})" for k, (a, b) in diff.items()))
+    check_config(_config(env), meta, source, "game")
     if not isinstance(meta.get("started"), bool):
         raise ValueError(f"{source}: started must be a bool, got {meta.get('started')!r}")
     if not meta["started"]:
