@@ -49,9 +49,11 @@ Profiles (``PROFILES``):
 ``baseline_seeds``
     Seeds of the random-team baseline (the bots baseline is deterministic: one run).
 ``sensitivity``
-    ``None``, or ``{"rules": "academy", "modes": [...]}``: the tabular runs of those modes
-    and the baselines again under GRF's academy rule (a change of possession also ends the
-    episode), same drills, seeds and budgets, compared in one table
+    ``None``, or ``{"rules": [...], "modes": [...]}``: the tabular runs of those modes and
+    the baselines again under each of those episode rules
+    (:data:`paper_repro.coordination_trial.RULES`: ``"academy"``, GRF's academy rule, a
+    change of possession also ends the episode; ``"academy_soft"``, the same with softer
+    tackles and catches), same drills, seeds and budgets, compared in one table
     (:mod:`paper_repro.coordination_rules`); the rest of the report uses the paper's rules.
 ``ppo``
     ``None``, or the PPO runs (``full`` only): ``drills``, ``modes``, ``obs``,
@@ -90,9 +92,10 @@ PROFILES: dict[str, dict] = {
     "default": {**_TABULAR, "seeds": 5, "baseline_seeds": 5, "n_envs": 64, "curve_points": 40,
                 "timesteps": {"academy_1_vs_1": 400_000, "academy_2_vs_1": 300_000,
                               "academy_3_vs_1": 150_000}, "ppo": None,
-                "sensitivity": {"rules": "academy", "modes": ["concurrent"]}},
+                "sensitivity": {"rules": ["academy"], "modes": ["concurrent"]}},
 }
 PROFILES["full"] = {**PROFILES["default"],
+                    "sensitivity": {"rules": ["academy", "academy_soft"], "modes": ["concurrent"]},
                     "ppo": {"drills": list(DRILLS), "modes": list(MODES), "obs": ["simple"], "seeds": 5,
                             "n_envs": 8, "curve_points": 20, "ppo_kwargs": {},
                             "timesteps": {"academy_1_vs_1": 80_000, "academy_2_vs_1": 60_000,
@@ -118,7 +121,11 @@ def runs(profile: dict) -> list[Run]:
                     out += [Run(NAME, config, s) for s in range(int(ppo["seeds"]))]
     sens = profile.get("sensitivity")
     if sens:
-        out += _tabular_runs(profile, sens["modes"], {"rules": sens["rules"]})
+        if isinstance(sens.get("rules"), str) or not isinstance(sens.get("rules"), (list, tuple)):
+            raise TypeError(f"profile['sensitivity']['rules'] must be a list of rule names, "
+                            f"got {sens.get('rules')!r}")
+        for rules in sens["rules"]:
+            out += _tabular_runs(profile, sens["modes"], {"rules": rules})
     return out
 
 

@@ -34,9 +34,10 @@ evaluation of a uniformly random team (a fresh table acting greedily breaks ever
 random) or of soccer2d's rule-based bots on the attackers; no training, empty curves.
 
 Episode rules (config ``rules``, :data:`RULES`; default ``"paper"``): the paper's (a goal,
-the ball going out or the time limit ends an episode), or ``"academy"``, GRF's academy rule
-on top (a change of possession ends it too), for training and evaluation alike. Those
-records also carry ``rules``.
+the ball going out or the time limit ends an episode), ``"academy"``, GRF's academy rule
+on top (a change of possession ends it too), or ``"academy_soft"``, the academy rule with
+softer tackles and catches; for training and evaluation alike. Those records also carry
+``rules``.
 
 The PPO learner (``learner="ppo"``) is :func:`hila.coordination.ppo.train_ppo`, imported
 only then, so the tabular runs need only the core dependencies.
@@ -82,8 +83,12 @@ TABULAR_LEARNERS = ("q", "sarsa")
 BASELINES = ("random", "bots")
 LEARNER_NAMES = TABULAR_LEARNERS + ("ppo",) + BASELINES
 DRILLS = ("academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1")
-#: Episode rules -> the soccer2d.make_vec arguments that set them.
-RULES = {"paper": {}, "academy": {"academy_rule": True}}
+#: Episode rules -> the soccer2d.make_vec arguments that set them. ``academy_soft``: the
+#: academy rule with softer contests (tackles 0.2 -> 0.05, sliding tackles 0.6 -> 0.15, the
+#: keeper's catch 0.8 -> 0.3 per step; physics constants, so for both teams).
+RULES = {"paper": {}, "academy": {"academy_rule": True},
+         "academy_soft": {"academy_rule": True, "tackle_prob": 0.05, "sliding_prob": 0.15,
+                          "catch_prob": 0.3}}
 #: The paper's partial evaluations of 3v1 agents trained apart (Tables 3, 4): players driven.
 PARTIAL_TEAMS = {"wings": (0, 2), "left_middle": (0, 1)}
 

@@ -241,25 +241,29 @@ def test_rules_are_checked():
         run_trial({**TINY, "drill": "academy_1_vs_1", "mode": "concurrent", "rules": "grf"}, 0)
 
 
-def test_academy_rule_reaches_every_env_of_a_run(monkeypatch):
+@pytest.mark.parametrize("rules", ["academy", "academy_soft"])
+def test_the_rules_reach_every_env_of_a_run(monkeypatch, rules):
     import soccer2d
+    from paper_repro.coordination_trial import RULES
     calls = []
     real = soccer2d.make_vec
 
     def spy(*args, **kwargs):
-        calls.append(kwargs.get("academy_rule", False))
+        calls.append({k: kwargs.get(k) for k in ("academy_rule", "tackle_prob", "sliding_prob", "catch_prob")})
         return real(*args, **kwargs)
 
+    want = {"academy_rule": None, "tackle_prob": None, "sliding_prob": None, "catch_prob": None, **RULES[rules]}
     monkeypatch.setattr(soccer2d, "make_vec", spy)
     for mode in ("concurrent", "independent_with_bots"):
         calls.clear()
-        r = run_trial({**TINY, "drill": "academy_3_vs_1", "mode": mode, "rules": "academy"}, 1)
-        assert r["rules"] == "academy"
+        r = run_trial({**TINY, "drill": "academy_3_vs_1", "mode": mode, "rules": rules}, 1)
+        assert r["rules"] == rules
         # training env(s), the evaluation and, for independent agents, the partial evaluations
-        assert len(calls) >= (1 + 3 + 2 if mode == "independent_with_bots" else 2) and all(calls)
+        assert len(calls) >= (1 + 3 + 2 if mode == "independent_with_bots" else 2)
+        assert all(c == want for c in calls), calls
     calls.clear()
     run_trial({**TINY, "drill": "academy_1_vs_1", "mode": "concurrent"}, 1)
-    assert calls and not any(calls)  # the paper's rules by default
+    assert calls and not any(c["academy_rule"] or c["tackle_prob"] for c in calls)  # paper's rules by default
 
 
 def test_academy_rule_only_cuts_episodes_short():
@@ -293,16 +297,18 @@ def test_rules_table_pools_seeds_and_pairs_the_rules():
 
 def test_tiny_profile_with_the_sensitivity_runs(tmp_path):
     profile = _tiny_profile()
-    profile.update({"drills": ["academy_1_vs_1"], "sensitivity": {"rules": "academy", "modes": ["concurrent"]}})
+    profile.update({"drills": ["academy_1_vs_1"],
+                    "sensitivity": {"rules": ["academy", "academy_soft"], "modes": ["concurrent"]}})
     runs = coordination.runs(profile)
-    academy = [r for r in runs if r.config.get("rules") == "academy"]
-    assert len(academy) == 2 + 1 + 1  # concurrent x 2 seeds, random x 1 seed, bots
+    for rules in ("academy", "academy_soft"):
+        variant = [r for r in runs if r.config.get("rules") == rules]
+        assert len(variant) == 2 + 1 + 1  # concurrent x 2 seeds, random x 1 seed, bots
     results = run_sweep(coordination.run_one, runs, tmp_path, backend="serial", progress=False)
     summary = coordination.summarize(results, profile, tmp_path)
     json.dumps(summary, allow_nan=False)
     # the main groups hold the paper's rules only; the rules table both
     assert all(g["n_seeds"] == 2 for g in summary["groups"])
-    assert {(x["team"], x["rules"]) for x in summary["rules"]} == {
-        (t, r) for t in ("q concurrent", "random", "bots") for r in ("paper", "academy")}
+    assert [(x["team"], x["rules"]) for x in summary["rules"]] == [
+        (t, r) for t in ("q concurrent", "random", "bots") for r in ("paper", "academy", "academy_soft")]
     text = coordination.report_section(summary)
-    assert "GRF's academy rule (sensitivity)" in text
+    assert "other episode rules (sensitivity)" in text and "softer contests" in text
