@@ -169,13 +169,14 @@ def evaluate_bots(drill: str, episodes: int, seed: int, **env_kwargs: Any) -> np
 
 def _baseline(config: dict, seed: int) -> dict:
     drill, episodes, eval_seed = config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0)
-    rules = RULES[rules_of(config)]
+    rules_name = rules_of(config)
+    rules = RULES[rules_name]
     if config["learner"] == "bots":
         returns = evaluate_bots(drill, episodes, eval_seed, **rules)
     else:  # a fresh table acting greedily = uniformly random actions (ties broken by its rng)
         team = build("concurrent", drill, seed=seed)
         returns = evaluate(team, episodes=episodes, seed=eval_seed, **rules)["returns"]
-    return {"rules": rules_of(config), "curve_t": [], "curve_reward": [], "player_curves": {},
+    return {"rules": rules_name, "curve_t": [], "curve_reward": [], "player_curves": {},
             "eval_returns": [float(x) for x in returns], "timesteps": 0, "train_seconds": 0.0,
             "timesteps_per_s": 0.0, "obs": config["obs"], "learner": config["learner"],
             "simulated_timesteps": 0, "players": list(scenario_players(drill))}
@@ -188,11 +189,12 @@ def _tabular(config: dict, seed: int) -> dict:
     steps = -(-_int(config, "timesteps") // n_envs)  # whole batched steps
     total = steps * n_envs
     kwargs = _learner_kwargs(config, steps)
-    rules = RULES[rules_of(config)]
+    rules_name = rules_of(config)
+    rules = RULES[rules_name]
     env_kwargs = {"rewards": config["rewards"], **rules}
     learner_seed, env_seed = np.random.SeedSequence(seed).spawn(2)
     players = scenario_players(drill)
-    out: dict[str, Any] = {"player_curves": {}, "players": list(players), "rules": rules_of(config)}
+    out: dict[str, Any] = {"player_curves": {}, "players": list(players), "rules": rules_name}
     t0 = time.perf_counter()
     if mode == "independent_with_bots":
         teams, histories = train_independent(drill, players, steps, seed=learner_seed, num_envs=n_envs,

@@ -98,6 +98,7 @@ __all__ = [
     "set_generator_state",
     "env_state",
     "set_env_state",
+    "check_array",
     "check_config",
     "save_env",
     "load_env",
@@ -300,10 +301,7 @@ def load(path: str | os.PathLike, *, format: str, version: int,
         if name not in entries:
             raise ValueError(f"{path}: expected an array {name!r}; the file has "
                              f"{sorted(entries)}")
-        arr, want = entries[name], np.dtype(dtype)
-        if arr.shape != tuple(shape) or arr.dtype != want:
-            raise ValueError(f"{path}: array {name!r} must be {want} of shape {tuple(shape)}, "
-                             f"got {arr.dtype} of shape {arr.shape}")
+        check_array(entries, name, shape, dtype, str(path))
     meta = header.get("meta", {})
     if not isinstance(meta, dict):
         raise ValueError(f"{path}: the header's meta must be a JSON object")
@@ -495,12 +493,7 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
     outer, env = env, vec
     check_config(_env_config(env), meta, source, "env")
     for name, (shape, dtype) in _expected_env_arrays(env).items():
-        if name not in arrays:
-            raise ValueError(f"{source}: missing array {name!r}")
-        arr = arrays[name]
-        if arr.shape != shape or arr.dtype != dtype:
-            raise ValueError(f"{source}: array {name!r} must be {dtype} of shape {shape}, got "
-                             f"{arr.dtype} of shape {arr.shape}")
+        check_array(arrays, name, shape, dtype, source)
     stack = arrays.get("stack")
     if stack is not None and (stack.dtype != np.uint8 or stack.shape[:2] != (env.num_envs, env.n_agents)
                               or env.obs_name != "minimap"):
@@ -520,6 +513,18 @@ def set_env_state(env: Any, arrays: Mapping[str, np.ndarray], meta: Mapping[str,
     env._stack = None if stack is None else np.array(stack)
     env._reset_seed = seed
     env._needs_reset = meta["needs_reset"]
+
+
+def check_array(arrays: Mapping[str, np.ndarray], name: str, shape: tuple, dtype: Any,
+                source: str) -> np.ndarray:
+    """``arrays[name]``; ValueError if it is missing or not of ``dtype`` and ``shape``."""
+    if name not in arrays:
+        raise ValueError(f"{source}: missing array {name!r}")
+    arr = arrays[name]
+    if arr.shape != tuple(shape) or arr.dtype != np.dtype(dtype):
+        raise ValueError(f"{source}: array {name!r} must be {np.dtype(dtype)} of shape {tuple(shape)}, "
+                         f"got {arr.dtype} of shape {arr.shape}")
+    return arr
 
 
 def check_config(want: Mapping[str, Any], meta: Mapping[str, Any], source: str, what: str) -> None:

@@ -59,6 +59,16 @@ def count(name: str, n: int = 1) -> None:
     TRIED[name] += n
 
 
+def counts_reporter(prefix: str):
+    """A module-scoped autouse fixture that prints :func:`report_counts` (``prefix``) at the
+    end of the module: ``_print_counts = counts_reporter("hila.")``."""
+    @pytest.fixture(scope="module", autouse=True)
+    def _print_counts():
+        yield
+        report_counts(prefix)
+    return _print_counts
+
+
 def report_counts(prefix: str) -> dict[str, int]:
     """The counts of the tests whose name starts with ``prefix`` (and print them)."""
     counts = {k: v for k, v in sorted(TRIED.items()) if k.startswith(prefix)}

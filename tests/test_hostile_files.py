@@ -44,16 +44,13 @@ from hostile_strategies import (
     alarm_guard,  # noqa: F401 - a fixture, used by name
     count,
     outcome,
-    report_counts,
+    counts_reporter,
 )
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _print_counts():
-    yield
-    report_counts("files.")
+_print_counts = counts_reporter("files.")
 
 
 @pytest.fixture(scope="module")
@@ -109,10 +106,10 @@ def played_grid() -> GridSoccer:
 
 def loader_for(target: str, path):
     """Load ``path`` as a file of ``target`` into a fresh object."""
-    return {"library": lambda: SkillLibrary.load(path),
-            "learner": lambda: hck.load_learner(path, make_learner()),
-            "env": lambda: sck.load_env(path, make_env()),
-            "grid": lambda: sck.load_env(path, make_grid())}[target]
+    if target == "library":
+        return lambda: SkillLibrary.load(path)
+    load, make = STATEFUL[target][2], STATEFUL[target][4]
+    return lambda: load(path, make())
 
 
 def learner_snapshot(q: QLearner) -> dict:
@@ -279,54 +276,48 @@ def _load_property(target: str, case, originals, workdir) -> None:
                 res.save(workdir / "resaved_library.npz")
                 SkillLibrary.load(workdir / "resaved_library.npz")
         return
-    if target == "learner":
-        q = trained_learner()
-        before = learner_snapshot(q)
-        ok, res = outcome(lambda: hck.load_learner(path, q), names=("learner", "checkpoint"))
-        if not ok:
-            assert learner_snapshot(q) == before, f"{case[0]}: a refused load changed the learner"
-            return
-        if byte_level:
-            assert learner_snapshot(q) == before, f"{case[0]}: loaded something else"
-        else:
-            s = q.act(0)
-            q.update(0, s, 1.0, 1, False)
-            assert np.isfinite(q.Q).all()
-            hck.save_learner(workdir / "resaved_learner.npz", q)
-            hck.load_learner(workdir / "resaved_learner.npz", make_learner())
+    played, snapshot, load, save, make, use = STATEFUL[target]
+    obj = played()
+    before = snapshot(obj)
+    ok, _ = outcome(lambda: load(path, obj), names=(target, "env", "checkpoint"))
+    if not ok or byte_level:  # refused: unchanged; loaded from undamaged bytes: the same state
+        assert snapshot(obj) == before, f"{case[0]}: the {target} changed or loaded something else"
         return
-    if target == "grid":
-        g = played_grid()
-        before = env_snapshot(g)
-        ok, res = outcome(lambda: sck.load_env(path, g), names=("grid", "env", "checkpoint"))
-        if not ok or byte_level:
-            assert env_snapshot(g) == before, f"{case[0]}: the grid game changed or loaded something else"
-            return
-        if g._rng is not None:  # a valid state: it plays on, within its states
-            states, *_ = g.step(np.zeros((3, 2), dtype=np.int64))
-            assert ((states >= 0) & (states < g.n_states)).all()
-        sck.save_env(workdir / "resaved_grid.npz", g)
-        sck.load_env(workdir / "resaved_grid.npz", make_grid())
-        return
-    env = played_env()
-    before = env_snapshot(env)
-    ok, res = outcome(lambda: sck.load_env(path, env), names=("env", "checkpoint"))
-    if not ok:
-        assert env_snapshot(env) == before, f"{case[0]}: a refused load changed the env"
-        return
-    if byte_level:
-        assert env_snapshot(env) == before, f"{case[0]}: loaded something else"
-    else:
-        if not env._needs_reset:
-            obs, rewards, *_ = env.step(np.zeros((2, 3), dtype=np.int64))
-            assert np.isfinite(obs).all() and np.isfinite(rewards).all()
-        env.reset()
-        for name, arr in env.state.arrays().items():
-            if arr.dtype.kind == "f":
-                assert np.isfinite(arr).all(), name
-        sck.save_env(workdir / "resaved_env.npz", env)
-        sck.load_env(workdir / "resaved_env.npz", make_env())
+    use(obj)  # a forged but valid file: the object works, and saves and loads again
+    save(workdir / f"resaved_{target}.npz", obj)
+    load(workdir / f"resaved_{target}.npz", make())
 
+
+def _use_learner(q: QLearner) -> None:
+    s = q.act(0)
+    q.update(0, s, 1.0, 1, False)
+    assert np.isfinite(q.Q).all()
+
+
+def _use_env(env: soccer2d.VecEnv) -> None:
+    if not env._needs_reset:
+        obs, rewards, *_ = env.step(np.zeros((2, 3), dtype=np.int64))
+        assert np.isfinite(obs).all() and np.isfinite(rewards).all()
+    env.reset()
+    for name, arr in env.state.arrays().items():
+        if arr.dtype.kind == "f":
+            assert np.isfinite(arr).all(), name
+
+
+def _use_grid(g: GridSoccer) -> None:
+    if g._rng is not None:  # a started game plays on, within its states
+        states, *_ = g.step(np.zeros((3, 2), dtype=np.int64))
+        assert ((states >= 0) & (states < g.n_states)).all()
+
+
+#: Targets loaded into an existing object:
+#: (the saved object, snapshot, load, save, make a fresh one, use it).
+STATEFUL = {
+    "learner": (trained_learner, learner_snapshot, hck.load_learner, hck.save_learner, make_learner,
+                _use_learner),
+    "env": (played_env, env_snapshot, sck.load_env, sck.save_env, make_env, _use_env),
+    "grid": (played_grid, env_snapshot, sck.load_env, sck.save_env, make_grid, _use_grid),
+}
 
 TARGETS = ("library", "learner", "env", "grid")
 
@@ -385,9 +376,8 @@ def test_object_array_is_refused_not_unpickled(workdir, originals):
 
 def test_missing_path_and_directory(workdir):
     for path in (workdir / "does_not_exist.npz", workdir):
-        for loader in (lambda: SkillLibrary.load(path), lambda: hck.load_learner(path, make_learner()),
-                       lambda: sck.load_env(path, make_env())):
-            ok, _ = outcome(loader, names=("checkpoint", "library"))
+        for target in TARGETS:
+            ok, _ = outcome(loader_for(target, path), names=("checkpoint", "library"))
             assert not ok
             count("files.missing_or_directory")
 
@@ -400,8 +390,8 @@ def test_zip_with_a_huge_declared_entry_is_refused_quickly(workdir, originals):
                                          b"'shape': (4000000000000,), }").ljust(118) + b"\n"
         z.writestr("Q__dribble.npy", header + b"\x00" * 64)
         z.writestr("metadata.npy", originals["library"][:0] or header)
-    for loader in (lambda: SkillLibrary.load(path), lambda: hck.load_learner(path, make_learner())):
-        ok, _ = outcome(loader, names=("checkpoint", "library"))
+    for target in ("library", "learner"):
+        ok, _ = outcome(loader_for(target, path), names=("checkpoint", "library"))
         assert not ok
         count("files.zip_bomb_header")
     assert os.path.getsize(path) < 10_000

@@ -42,16 +42,13 @@ from hostile_strategies import (
     count,
     hostile_elements,
     plain_scalars,
-    report_counts,
+    counts_reporter,
 )
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _print_counts():
-    yield
-    report_counts("hila.")
+_print_counts = counts_reporter("hila.")
 
 
 def is_real(v) -> bool:

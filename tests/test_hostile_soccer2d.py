@@ -45,16 +45,13 @@ from hostile_strategies import (
     in_range,
     is_integral_array,
     plain_scalars,
-    report_counts,
+    counts_reporter,
 )
 
 pytestmark = pytest.mark.usefixtures("alarm_guard")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _print_counts():
-    yield
-    report_counts("soccer2d.")
+_print_counts = counts_reporter("soccer2d.")
 
 
 B, N = 2, 3  # academy_3_vs_1 with its three attackers controlled

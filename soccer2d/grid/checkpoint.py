@@ -31,7 +31,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..checkpoint import check_config, generator_state, set_generator_state
+from ..checkpoint import check_array, check_config, generator_state, set_generator_state
 from .game import GridSoccer, _Chance
 
 __all__ = ["grid_state", "set_grid_state"]
@@ -74,17 +74,6 @@ def _int(meta: Mapping[str, Any], key: str, lo: int, hi: float, source: str) -> 
     return v
 
 
-def _array(arrays: Mapping[str, np.ndarray], name: str, shape: tuple, dtype: Any,
-           source: str) -> np.ndarray:
-    if name not in arrays:
-        raise ValueError(f"{source}: missing array {name!r}")
-    a = arrays[name]
-    if a.shape != shape or a.dtype != np.dtype(dtype):
-        raise ValueError(f"{source}: array {name!r} must be {np.dtype(dtype)} of shape {shape}, "
-                         f"got {a.dtype} of shape {a.shape}")
-    return a
-
-
 def set_grid_state(env: GridSoccer, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any],
                    source: str = "grid state") -> None:
     """Restore :func:`grid_state` into ``env`` (built with the same arguments).
@@ -104,12 +93,12 @@ def set_grid_state(env: GridSoccer, arrays: Mapping[str, np.ndarray], meta: Mapp
         env._rng, env._chance, env._cursor = None, None, 0
         return
     B, steps = env.num_envs, _chance_steps(env)
-    states = _array(arrays, "grid.states", (B,), np.int64, source)
+    states = check_array(arrays, "grid.states", (B,), np.int64, source)
     if np.any((states < 0) | (states >= env.n_states)):
         raise ValueError(f"{source}: grid.states must be in 0..{env.n_states - 1}")
     now = _int(meta, "grid.now", 0, MAX_NOW, source)
     horizon = 0 if env.max_steps is None else env.max_steps
-    deadline = _array(arrays, "grid.deadline", (B,), np.int64, source)
+    deadline = check_array(arrays, "grid.deadline", (B,), np.int64, source)
     deadline_one = _int(meta, "grid.deadline_one", 0, MAX_NOW + horizon, source)
     # One game in table mode keeps its deadline in deadline_one, a batch in the array.
     live = np.array([deadline_one]) if env._one is not None else deadline
@@ -125,9 +114,9 @@ def set_grid_state(env: GridSoccer, arrays: Mapping[str, np.ndarray], meta: Mapp
         raise ValueError(f"{source}: the chance block needs all of {['grid.' + n for n in _CHANCE]}, "
                          f"got {['grid.' + n for n in present]}")
     if present:
-        picks = _array(arrays, "grid.picks", (steps, B), np.int64, source)
-        draws = _array(arrays, "grid.draws", (steps, B), np.bool_, source)
-        resets = _array(arrays, "grid.resets", (steps, B), np.int64, source)
+        picks = check_array(arrays, "grid.picks", (steps, B), np.int64, source)
+        draws = check_array(arrays, "grid.draws", (steps, B), np.bool_, source)
+        resets = check_array(arrays, "grid.resets", (steps, B), np.int64, source)
         if np.any((picks < 0) | (picks >= env._chance_size)):
             raise ValueError(f"{source}: grid.picks must be in 0..{env._chance_size - 1}")
         if not np.isin(resets, env.rules.start_states).all():
