@@ -65,7 +65,8 @@ GRF rule set (``ai="grf"``, the academy drills' bots)
     else anyone within the hunt radius ``(10 + 10 (1 - mind-set)) * 0.72`` and
     among his team's two nearest presses to GRF's defend point
     (:func:`_defend_point`) and slides only at 0.7-1.6 m with duel likeliness
-    >= 0.7. A keeper rushes a lone carrier near goal (:func:`_keeper_rushes`).
+    >= 0.7. A keeper comes out at a carrier in his half whom no teammate covers
+    (:func:`_keeper_come_out`).
 
 Implementation: the rules are written once, in :func:`_bot_kernel`, and use
 the scalar helpers of :mod:`soccer2d.skills` (arrive steering, ball-path
@@ -102,9 +103,8 @@ IDLE_DRIBBLE_SWITCH, DRIBBLE_WALK_SWITCH, WALK_SPRINT_SWITCH = 1.8, 4.2, 6.0
 HUNT_FACTOR = 0.72           # 0.3 + 0.7 * difficulty, GRF's academy right team (0.6)
 DEFEND_BACK, DEFEND_LEAD = 0.8, 0.14
 SLIDE_MIN, SLIDE_MAX, SLIDE_DUEL = 0.7, 1.6, 0.7
-HELPER_DIST = 24.0
 MARK_DIST, MARK_GAP = 10.0, 1.5
-RUSH_DIST = 22.0
+CARRIER_LEAD, MATE_LEAD = 0.32, 0.24   # goalie_default.cpp: positions this far ahead (s)
 LANE_CLEAR = 2.0
 KEEPER_PASS_OPEN = 5.0
 KEEPER_COLLECT_SPEED = 8.0
@@ -412,34 +412,73 @@ def _marked_runner(b, p, o, pos, team, role, gx):
 
 
 @jit
-def _keeper_rushes(b, k, o, pos, team, role, gx, prm):
-    """GRF's come-out rule of keeper ``k`` against the carrier ``o`` (goalie_default.cpp).
+def _normalized_clamp(v, lo, hi):
+    """GRF's ``NormalizedClamp``: ``(clamp(v, lo, hi) - lo) / (hi - lo)``."""
+    return (min(max(v, lo), hi) - lo) / (hi - lo)
 
-    The shooting point lies on the carrier -> goal line ``20 clamp(d / 40, 0, 1)`` m from
-    goal (``d`` the carrier's distance to goal). The keeper rushes the carrier when
-    none of his outfield teammates is within (the carrier's distance to that point
-    + 1 m) of it, and no other opponent is within ``HELPER_DIST`` of the goal (a second
-    attacker keeps him at home). GRF's keeper would then run out to the ball from
-    anywhere; here only a carrier within ``RUSH_DIST`` of goal (the penalty area
-    and a stride beyond) is rushed (our assumption: the source caps nothing, but
-    GRF's keepers are not seen leaving their area to chase a dribbler upfield).
-    """
-    cx, cy = pos[b, o, 0], pos[b, o, 1]
-    ux, uy, d = _unit(gx - cx, -cy)
-    if d > RUSH_DIST:
-        return False
-    sd = 20.0 * min(max(d / 40.0, 0.0), 1.0)
-    sx, sy = gx - ux * sd, -uy * sd
-    reach = np.sqrt((cx - sx) ** 2 + (cy - sy) ** 2) + 1.0
+
+@jit
+def _nearest_mate_dist(b, k, pos, vel, team, x, y):
+    """Distance from (x, y) to the nearest teammate of ``k`` (not ``k``), each at his position
+    0.24 s ahead (GRF: ``GetPosition() + GetMovement() * 0.24``); inf without one."""
+    best = np.inf
     for q in range(pos.shape[1]):
-        if q == k:
-            continue
-        if team[q] == team[k]:
-            if role[q] != GOALKEEPER and _dist(pos, b, q, sx, sy) <= reach:
-                return False
-        elif q != o and _dist(pos, b, q, gx, 0.0) <= HELPER_DIST:
-            return False
-    return True
+        if q != k and team[q] == team[k]:
+            best = min(best, np.sqrt((pos[b, q, 0] + vel[b, q, 0] * MATE_LEAD - x) ** 2
+                                     + (pos[b, q, 1] + vel[b, q, 1] * MATE_LEAD - y) ** 2))
+    return best
+
+
+@jit
+def _keeper_come_out(b, k, o, pos, vel, ball_pos, team, gx, prm):
+    """GRF's come-out rule of keeper ``k`` against the carrier ``o`` (``GoalieDefaultStrategy``).
+
+    Returns ``(on, tx, ty)``. Only while the ball is in the keeper's own half. The
+    carrier is taken 0.32 s ahead and mixed with the ball, ``C = 0.4 carrier + 0.6
+    ball``; his *shooting point* lies on ``C -> goal`` at ``20 clamp(d / 40, 0, 1)`` m
+    from goal (``d = |C - goal|``), ``d_thr`` short of ``C``. The keeper comes out when
+    his nearest teammate (0.24 s ahead) is farther than ``d_thr + 1`` from that
+    point. How far out: ``bias = clamp(1 - s * h, 0, 1)`` with GRF's second-danger
+    terms: the opponent nearest the goal other than the carrier (the *helper*, his
+    keeper too) has his own point (threshold 24 m), ``s = NormalizedClamp(m_h - h_thr,
+    0, 2)`` when the keeper's nearest teammate to it (``m_h``) is farther than his
+    ``h_thr``, else 0, and ``h = 0.7 (1 - NormalizedClamp(h_thr / d_thr, 1, 1.5))``; a
+    lone carrier gives ``bias = 1``. The target is ``goal + unit(C - goal) *
+    clamp(bias (d - 0.5), 0.7, L)``: with bias 1 the keeper runs to half a metre in
+    front of the carrier, from anywhere in his half (GRF caps nothing; the traces of
+    GRF's 1 v 1, ``benchmarks/calibration.md``, show its attacking keeper meeting
+    the centre-back 15-40 m out). Simplification: GRF's goal end of the line lies
+    0.7 m in front of the goal line on the bisector; here it is the goal centre.
+    """
+    bx, by = ball_pos[b, 0], ball_pos[b, 1]
+    if bx * gx <= 0.0:
+        return False, 0.0, 0.0
+    ox = pos[b, o, 0] + vel[b, o, 0] * CARRIER_LEAD
+    oy = pos[b, o, 1] + vel[b, o, 1] * CARRIER_LEAD
+    cx, cy = 0.4 * ox + 0.6 * bx, 0.4 * oy + 0.6 * by
+    ux, uy, d = _unit(gx - cx, -cy)
+    d_thr = d - 20.0 * min(d / 40.0, 1.0)
+    if _nearest_mate_dist(b, k, pos, vel, team, cx + ux * d_thr, cy + uy * d_thr) <= d_thr + 1.0:
+        return False, 0.0, 0.0
+    hd, h = np.inf, -1
+    for q in range(pos.shape[1]):
+        if team[q] != team[k] and q != o:
+            dq = np.sqrt((pos[b, q, 0] + vel[b, q, 0] * CARRIER_LEAD - gx) ** 2
+                         + (pos[b, q, 1] + vel[b, q, 1] * CARRIER_LEAD) ** 2)
+            if dq < hd:
+                hd, h = dq, q
+    bias = 1.0
+    if h >= 0:
+        hx = pos[b, h, 0] + vel[b, h, 0] * CARRIER_LEAD
+        hy = pos[b, h, 1] + vel[b, h, 1] * CARRIER_LEAD
+        hux, huy, _ = _unit(gx - hx, -hy)
+        h_thr = hd - 24.0 * min(hd / 48.0, 1.0)
+        m_h = _nearest_mate_dist(b, k, pos, vel, team, hx + hux * h_thr, hy + huy * h_thr)
+        second = _normalized_clamp(m_h - h_thr, 0.0, 2.0) if m_h > h_thr else 0.0
+        ratio = 0.7 * (1.0 - _normalized_clamp(h_thr / (d_thr + 1e-4), 1.0, 1.5))
+        bias = min(max(1.0 - second * ratio, 0.0), 1.0)
+    off = min(max(bias * max(d - 0.5, 0.0), 0.7), prm[_HL])
+    return True, gx - ux * off, -uy * off
 
 
 @jit
@@ -535,11 +574,9 @@ def _bot_kernel(players, cols, keeper_strategy, ai, pos, vel, ball_pos, ball_vel
                     duel = physics._duel_likeliness(pos, b, p, o, bx, by)
                     tackle = SLIDE_MIN <= d_ball <= SLIDE_MAX and duel >= SLIDE_DUEL
             if ai == AI_GRF and r == GOALKEEPER and owned and owner_team != t:
-                cx, cy = pos[b, o, 0], pos[b, o, 1]
-                if _keeper_rushes(b, p, o, pos, team, role, gx, prm):
-                    ux, uy, dcg = _unit(gx - cx, -cy)
-                    tx, ty = cx + ux * 0.5, cy + uy * 0.5
-                    sprint = True
+                out, ox, oy = _keeper_come_out(b, p, o, pos, vel, ball_pos, team, gx, prm)
+                if out:
+                    tx, ty, sprint = ox, oy, True
             if r == GOALKEEPER and not owned:
                 qx, qy, on = gk._shot_block(bx, by, bvx, bvy, True, px, py, sgn, 1.0, prm)
                 if on:

@@ -114,7 +114,8 @@ __all__ = [
 
 HEADER_KEY = "__header__"
 ENV_FORMAT = "soccer2d.vec_env"
-ENV_VERSION = 1
+#: 2: the WorldState gained ``one_touch``, ``one_touch_steps`` and ``owned_team`` (issue 11).
+ENV_VERSION = 2
 
 #: What zipfile / numpy raise on damaged archives (flag bits flipped by corruption give
 #: NotImplementedError "compressed patched data" or RuntimeError "encrypted", for example).

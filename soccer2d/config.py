@@ -157,6 +157,15 @@ class PhysicsConfig:
         Whether a keeper may catch a ball a teammate kicked last (GRF: no,
         ``_KeeperDeflectCommand`` uses hands only when "no teammate intentionally
         kicked it to him").
+    touch_to_collect : bool
+        Whether collecting a free ball needs a touch: the player and the ball
+        closing on each other (``(v_ball - v_player) . (x_player - x_ball) > 0``
+        at the start of the step). GRF reports a ball as owned only by its last
+        toucher (``Match::GetState``: ``HasPossession()`` and the last-touch
+        player), and a touch is a step of a movement animation into the ball:
+        a player who stands, or moves away, next to a free ball does not own
+        it. Off: any player within ``control_radius`` of the ball's path
+        collects it.
     grf_controls : bool
         GRF's player controller for the ``grf`` actions: the magnet (a controlled
         player who is his team's man for a loose ball is steered onto it) and
@@ -211,6 +220,7 @@ class PhysicsConfig:
     parry_factor: float = 0.3
     back_pass_catch: bool = True
     grf_controls: bool = False
+    touch_to_collect: bool = False
     sliding_radius: float = 2.5
     sliding_prob: float = 0.6
     sliding_stun_steps: int = 8
@@ -230,7 +240,7 @@ class PhysicsConfig:
         ints = {"sliding_stun_steps", "kick_cooldown_steps"}
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in {"noise", "back_pass_catch", "grf_controls"}:
+            if f.name in {"noise", "back_pass_catch", "grf_controls", "touch_to_collect"}:
                 if not isinstance(v, bool):
                     raise TypeError(f"{f.name} must be a bool, got {type(v).__name__}")
             elif f.name in probs or f.name in decays:
@@ -257,7 +267,7 @@ GRF_PHYSICS: dict[str, Any] = dict(
     accel=11.9, sprint_accel=11.9, top_speed=5.0, sprint_top_speed=7.6, dribble_top_speed=3.5,
     player_decay=0.847, dribble_tackle_factor=0.75, sprint_tackle_factor=1.5,
     tackle_duel_min=0.2, carry_speed_factor=0.92, catch_radius=1.2, parry_speed=20.0,
-    back_pass_catch=False, grf_controls=True,
+    back_pass_catch=False, grf_controls=True, touch_to_collect=True,
 )
 
 

@@ -55,15 +55,18 @@ def _split_kwargs(scenario: str | Scenario, kwargs: dict[str, Any]):
 
 
 @jit
-def _outcome_kernel(ev_int, ev_caught, team, agent_team, end_flags, kickoff_team, step_count,
-                    time_limit, scoring, rewards, terminated, truncated, done):
+def _outcome_kernel(ev_int, ev_caught, team, agent_team, end_flags, step_count, time_limit,
+                    scoring, rewards, terminated, truncated, done, ball_owner, owned_team):
     """End of episode and scoring reward of every env after a physics step; True if any ended.
 
     ``ev_int`` / ``ev_caught``: the buffers of :func:`soccer2d.physics.new_events`.
     ``end_flags`` (4,) bool: end on a goal, on the ball out, on a catch, on a change of
-    possession (before anyone touched the ball it belongs to ``kickoff_team``; with
-    ``kickoff_team = -1`` it belongs to nobody, and the first touch changes nothing, as in
-    GRF, whose ``prev_ball_owned_team`` starts unset).
+    possession: a player winning the ball for the team that did not own it last
+    (``owned_team`` (B,), the team of the last player who owned the ball, updated here from
+    ``ball_owner``; at reset the scenario's ``kickoff_team``, or -1: nobody, so the first
+    possession changes nothing). As GRF's ``prev_ball_owned_team``, which is set only while
+    a player owns the ball, a kick by a player who never owned it (a one-touch pass) leaves
+    the possession where it was.
     ``truncated`` is the time limit reached without ``terminated``. With ``scoring``,
     ``rewards`` (B, N) gets +1 where the agent's team scored, -1 where the other did, else 0.
     """
@@ -79,10 +82,11 @@ def _outcome_kernel(ev_int, ev_caught, team, agent_team, end_flags, kickoff_team
         if end_flags[2] and ev_caught[b]:
             term = True
         if end_flags[3]:
-            w, pt = ev_int[4, b], ev_int[5, b]
-            prev_team = team[pt] if pt >= 0 else kickoff_team
-            if w >= 0 and prev_team >= 0 and team[w] != prev_team:
+            w = ev_int[4, b]
+            if w >= 0 and owned_team[b] >= 0 and team[w] != owned_team[b]:
                 term = True
+        if ball_owner[b] >= 0:
+            owned_team[b] = team[ball_owner[b]]
         trunc = step_count[b] >= time_limit and not term
         terminated[b] = term
         truncated[b] = trunc
@@ -126,8 +130,9 @@ def _seg(a, header, k):
 @jit
 def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air,
                      last_touch, score, step_count, cooldown, stun, pressure, sticky_dir, sprint,
-                     dribble, shot_hold, shot_touch, keys, counters, cf, cb, fk, ik, bk, ev_int,
-                     ev_caught, rewards, flags, obs, do_outcome, do_obs):
+                     dribble, shot_hold, shot_touch, one_touch, one_touch_steps, owned_team, keys,
+                     counters, cf, cb, fk, ik, bk, ev_int, ev_caught, rewards, flags, obs, do_outcome,
+                     do_obs):
     """One whole ``grf`` step in one call: the bots', then the agents' controls, the physics,
     (``do_outcome``) :func:`_outcome_kernel`, (``do_obs``) the ``simple`` observation.
 
@@ -147,7 +152,7 @@ def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, 
     hb = ik[_NF + _NI + 2:_HEADER]
     P = pos.shape[1]
     isc = _seg(ik, hi, _I_SCALARS)
-    n_actions, keeper_strategy, kickoff_team, time_limit, scoring = isc[0], isc[1], isc[2], isc[3], isc[4]
+    n_actions, keeper_strategy, time_limit, scoring = isc[0], isc[1], isc[3], isc[4]
     ai = isc[5]
     for b in range(B):
         for m in range(N):
@@ -176,7 +181,8 @@ def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, 
     _grf_kernel(actions, ctrl, ctrl, pos, vel, facing, sticky_dir, sprint, dribble, ball_owner,
                 shot_hold, shot_touch, team, is_gk, directions, is_dir, grf_prm[0], grf_prm[1],
                 grf_prm[2], grf_prm[3], grf_prm[4], grf_prm[5], grf_prm[6] > 0.5, move, c_sprint,
-                c_dribble, face, kick, kick_vel, kick_loft, tackle, catch)
+                c_dribble, face, kick, kick_vel, kick_loft, tackle, catch, ball_pos, ball_vel,
+                ball_air, one_touch, one_touch_steps, grf_prm[7])
     if grf_prm[6] > 0.5:
         _magnet_kernel(ctrl, ctrl, pos, ball_pos, ball_vel, ball_owner, stun, team, is_gk, move, face)
     physics._step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, last_touch,
@@ -187,8 +193,8 @@ def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, 
     ended = 0
     if do_outcome:
         if _outcome_kernel(ev_int, ev_caught, team, _seg(ik, hi, _I_AGENT_TEAM),
-                           _seg(bk, hb, _B_END), kickoff_team, step_count, time_limit,
-                           scoring != 0, rewards, flags[0], flags[1], flags[2]):
+                           _seg(bk, hb, _B_END), step_count, time_limit, scoring != 0, rewards,
+                           flags[0], flags[1], flags[2], ball_owner, owned_team):
             ended = 1
     if do_obs:
         osc = _seg(fk, hf, _F_OBS)
@@ -343,7 +349,8 @@ class VecEnv:
         else:   # placeholders (the kernel skips the observation)
             slot, active, flip, obs_sc = np.zeros((N, P)), np.zeros(N), np.zeros(N), [1.0, 1.0]
         grf_prm = [geo.pitch.goal_width / 2.0, geo.pitch.half_length, ph.ball_decay, ph.dt,
-                   ph.max_kick_speed, ph.loft_steps_per_mps, 1.0 if ph.grf_controls else 0.0]
+                   ph.max_kick_speed, ph.loft_steps_per_mps, 1.0 if ph.grf_controls else 0.0,
+                   ph.kickable_radius]
         f_segments = [geo.params, grf_prm, A.prm, A.R, A.G, A.sign, A.home, geo.box_x_lo,
                       geo.box_x_hi, grf.DIRECTIONS, flip, obs_sc]
         i_segments = [geo.team, A.role, ctrl, bots, self._agent_team, active, slot,
@@ -514,9 +521,9 @@ class VecEnv:
                 ev_int[2], ev_caught, ev_int[3], ev_int[4], ev_int[5])
             if not own_outcome:
                 ended = _outcome_kernel(ev_int, ev_caught, self.geo.team, self._agent_team,
-                                        self._end_flags, scen.kickoff_team, s.step,
-                                        self.time_limit, kind == "scoring", rewards, terminated,
-                                        truncated, done)
+                                        self._end_flags, s.step, self.time_limit,
+                                        kind == "scoring", rewards, terminated, truncated, done,
+                                        s.ball_owner, s.owned_team)
         # The Events views are built only where a Python rule reads them.
         ev = physics.events_from(ev_int, ev_caught) if (
             own_outcome or kind != "scoring" or self.checkpoints or scen.restarts) else None
@@ -566,7 +573,9 @@ class VecEnv:
         ended = _grf_step_kernel(
             a, s.pos, s.vel, s.facing, s.ball_pos, s.ball_vel, s.ball_owner, s.ball_air,
             s.last_touch, s.score, s.step, s.cooldown, s.stun, s.pressure, s.sticky_dir, s.sprint,
-            s.dribble, s.shot_hold, s.shot_touch, s.keys, s.counters, self._cf, self._cb, self._fk,
+            s.dribble, s.shot_hold, s.shot_touch, s.one_touch, s.one_touch_steps, s.owned_team,
+            s.keys, s.counters,
+            self._cf, self._cb, self._fk,
             self._ik, self._bk,
             ev_int, ev_caught, rewards, flags, obs, do_outcome, do_obs)
         if ended < 0:

@@ -35,7 +35,9 @@ One call of :func:`step` advances every env by ``dt`` (0.1 s) in this order:
    ``tackle_duel_min``: nobody tackles through a carrier who shields the ball,
    see :func:`_duel_likeliness`);
    *collection* of a free grounded ball by a player within ``control_radius``
-   of its path (certain below ``trap_speed``, else ``intercept_prob``);
+   of its path (certain below ``trap_speed``, else ``intercept_prob``; with
+   ``touch_to_collect`` only while he and the ball close on each other, GRF's
+   ownership by touch);
    a goalkeeper inside his own penalty area with ``catch`` set takes a free
    ball (grounded or airborne) within ``catch_radius`` with ``catch_prob``,
    unless ``back_pass_catch`` is off and a teammate kicked it last (GRF's keeper uses his hands only when "no
@@ -111,7 +113,7 @@ class Events:
 (_DT, _ACC, _SACC, _TOP, _STOP, _DTOP, _PDEC, _BDEC, _ADEC, _BSTOP, _KNOISE, _KICKR,
  _CTRLR, _TRAP, _PINT, _TACKR, _PTACK, _DFAC, _SLIDR, _PSLIDE, _STUN, _CATCHR, _PCATCH,
  _COOL, _OFFSET, _LOFT, _LAND, _NOISE, _XLIM, _YLIM, _HL, _HW, _GW, _BOXW, _MAXKICK,
- _SFAC, _DUEL, _CARRY, _PARRY, _PFAC, _BPC) = range(41)
+ _SFAC, _DUEL, _CARRY, _PARRY, _PFAC, _BPC, _TOUCH) = range(42)
 
 
 class Geometry:
@@ -141,6 +143,7 @@ class Geometry:
             pitch.half_width, pitch.goal_width, self.box_half_w, ph.max_kick_speed,
             ph.sprint_tackle_factor, ph.tackle_duel_min, ph.carry_speed_factor, ph.parry_speed,
             ph.parry_factor, 1.0 if ph.back_pass_catch else 0.0,
+            1.0 if ph.touch_to_collect else 0.0,
         ], dtype=np.float64)
 
 
@@ -369,7 +372,10 @@ def _step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, las
                         if pdist <= prm[_SLIDR]:
                             prob = max(prob, prm[_PSLIDE])
             else:
-                if ball_air[b] <= 0.0 and ready and pdist <= prm[_CTRLR]:
+                closing = prm[_TOUCH] < 0.5 or (
+                    (ball_vel[b, 0] - vel[b, p, 0]) * (pos[b, p, 0] - sx)
+                    + (ball_vel[b, 1] - vel[b, p, 1]) * (pos[b, p, 1] - sy) > 0.0)
+                if ball_air[b] <= 0.0 and ready and pdist <= prm[_CTRLR] and closing:
                     prob = p_collect
                 back_pass = prm[_BPC] < 0.5 and prev_touch >= 0 and team[prev_touch] == team[p]
                 if is_gk[p] and c_catch[b, p] and stun[b, p] <= 0 and pdist <= prm[_CATCHR] \

@@ -25,6 +25,8 @@ from .state import WorldState
 def _give(s: WorldState, envs: np.ndarray, taker: np.ndarray, spot: np.ndarray) -> None:
     s.shot_hold[envs] = 0        # play stopped: a buffered GRF shot is cancelled
     s.shot_touch[envs] = 0
+    s.one_touch[envs] = 0      # and so is a buffered one-touch kick
+    s.one_touch_steps[envs] = 0
     s.ball_pos[envs] = spot
     s.ball_vel[envs] = 0.0
     s.ball_air[envs] = 0.0

@@ -21,6 +21,9 @@ sticky_dir        (B, P, 2)     GRF sticky running direction (0 = none)
 sprint, dribble   (B, P)        GRF sticky sprint / dribble modes
 shot_hold         (B, P)        steps a GRF shot has been held (0 = none; ``grf_controls``)
 shot_touch        (B, P)        steps until a commanded GRF shot touches the ball (0 = none)
+one_touch         (B, P)        GRF kick action buffered by a player without the ball (0 = none)
+one_touch_steps   (B, P)        steps that buffer still lasts (0 = none)
+owned_team        (B,)          team of the last player who owned the ball (-1 = none yet)
 keys, counters    (B,)          per-env random streams (:mod:`soccer2d.rng`)
 ================  ============  ==========================================
 
@@ -87,6 +90,9 @@ class WorldState:
     dribble: np.ndarray
     shot_hold: np.ndarray
     shot_touch: np.ndarray
+    one_touch: np.ndarray
+    one_touch_steps: np.ndarray
+    owned_team: np.ndarray
     keys: np.ndarray
     counters: np.ndarray
 
@@ -104,7 +110,10 @@ class WorldState:
             stun=np.zeros((B, P), dtype=np.int64), pressure=np.zeros((B, P)),
             sticky_dir=np.zeros((B, P, 2)), sprint=np.zeros((B, P), dtype=bool),
             dribble=np.zeros((B, P), dtype=bool), shot_hold=np.zeros((B, P), dtype=np.int64),
-            shot_touch=np.zeros((B, P), dtype=np.int64), keys=np.zeros(B, dtype=np.uint64),
+            shot_touch=np.zeros((B, P), dtype=np.int64),
+            one_touch=np.zeros((B, P), dtype=np.int64),
+            one_touch_steps=np.zeros((B, P), dtype=np.int64),
+            owned_team=np.full(B, -1, dtype=np.int64), keys=np.zeros(B, dtype=np.uint64),
             counters=np.zeros(B, dtype=np.uint64),
         )
 

@@ -8,26 +8,29 @@ a state outside them, so a state read from a file can neither crash a kernel
 the observation space. Checks per field (``P`` players, ``L``/``W`` half the
 pitch's length / width, ``m`` its margin):
 
-=================  ==============================================================
-field              allowed values
-=================  ==============================================================
-``pos``            finite, ``|x| <= L + m``, ``|y| <= W + m``
-``vel``            finite, speed ``<=`` the largest top speed
-``facing``         finite unit vectors
-``ball_pos``       finite, ``|x| <= L + m + dribble_offset`` (same for ``y``)
-``ball_vel``       finite, speed ``<=`` max(max_kick_speed, top speeds)
-``ball_owner``     ``-1`` (free) or a player index in ``[0, P)``
-``last_touch``     ``-1`` (nobody yet) or a player index in ``[0, P)``
-``ball_air``       finite, in ``[0, loft_steps_per_mps * max_kick_speed]``
-``score``          ``>= 0``
-``step``           in ``[0, time_limit]``
-``cooldown``       in ``[0, kick_cooldown_steps + 1]``
-``stun``           in ``[0, sliding_stun_steps]``
-``pressure``       finite, in ``[0, 2)`` (noise off: below 1 plus one step's probability)
-``sticky_dir``     finite, each component in ``[-1, 1]``
-``shot_hold``      in ``[0, SHOT_GAUGE_STEPS]`` (:mod:`soccer2d.actions.grf`)
-``shot_touch``     in ``[0, SHOT_TOUCH_STEPS]``
-=================  ==============================================================
+===================  ==============================================================
+field                allowed values
+===================  ==============================================================
+``pos``              finite, ``|x| <= L + m``, ``|y| <= W + m``
+``vel``              finite, speed ``<=`` the largest top speed
+``facing``           finite unit vectors
+``ball_pos``         finite, ``|x| <= L + m + dribble_offset`` (same for ``y``)
+``ball_vel``         finite, speed ``<=`` max(max_kick_speed, top speeds)
+``ball_owner``       ``-1`` (free) or a player index in ``[0, P)``
+``last_touch``       ``-1`` (nobody yet) or a player index in ``[0, P)``
+``ball_air``         finite, in ``[0, loft_steps_per_mps * max_kick_speed]``
+``score``            ``>= 0``
+``step``             in ``[0, time_limit]``
+``cooldown``         in ``[0, kick_cooldown_steps + 1]``
+``stun``             in ``[0, sliding_stun_steps]``
+``pressure``         finite, in ``[0, 2)`` (noise off: below 1 plus one step's probability)
+``sticky_dir``       finite, each component in ``[-1, 1]``
+``shot_hold``        in ``[0, SHOT_GAUGE_STEPS]`` (:mod:`soccer2d.actions.grf`)
+``shot_touch``       in ``[0, SHOT_TOUCH_STEPS]``
+``one_touch``        ``0`` or a kick action in ``[LONG_PASS, SHOT]``
+``one_touch_steps``  in ``[0, ONE_TOUCH_STEPS]``
+``owned_team``       ``-1`` (nobody yet), ``0`` or ``1``
+===================  ==============================================================
 
 ``sprint``, ``dribble`` (bool) and the random streams ``keys``, ``counters``
 (any uint64) take every value of their dtype. A field not in the table (a new
@@ -42,7 +45,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .actions.grf import SHOT_GAUGE_STEPS, SHOT_TOUCH_STEPS
+from .actions.grf import LONG_PASS, ONE_TOUCH_STEPS, SHOT, SHOT_GAUGE_STEPS, SHOT_TOUCH_STEPS
 from .config import PhysicsConfig, PitchConfig
 
 __all__ = ["SLACK", "WorldLimits", "world_limits", "check_world_state"]
@@ -156,6 +159,10 @@ def check_world_state(arrays: Mapping[str, np.ndarray], n_players: int, pitch: P
         "sticky_dir": within(0, 1.0, " (each component)", np.abs),
         "shot_hold": within(0, SHOT_GAUGE_STEPS, " (steps a shot is held)"),
         "shot_touch": within(0, SHOT_TOUCH_STEPS, " (steps to a shot's touch)"),
+        "one_touch": lambda name, a: _within(source, name, np.where(a == 0, LONG_PASS, a),
+                                             LONG_PASS, SHOT, " (0 or a kick action)"),
+        "owned_team": within(-1, 1, " (-1, 0 or 1)"),
+        "one_touch_steps": within(0, ONE_TOUCH_STEPS, " (steps a one-touch kick stays buffered)"),
     }
     for name, a in arrays.items():
         if a.dtype.kind == "f":

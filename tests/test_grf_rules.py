@@ -137,21 +137,129 @@ def test_defend_point_is_equidistant_on_the_goal_line():
     assert (tx, ty) == pytest.approx((100 / 12 + 0.8 + 0.28, 0.0))
 
 
-def test_keeper_rushes_a_lone_carrier_near_goal_only():
-    # team 1 keeper at (51.5, 0) and defender; team 0 carrier at (38, 0): 14.5 m from goal.
+def _come_out(positions, teams, roles, ball):
+    P = len(positions)
+    pos = np.array([positions], dtype=float)
+    vel = np.zeros((1, P, 2))
+    prm = soccer2d.skills._arrays(world([(0, 0)] * P, teams, roles)[1]).prm
+    return bots._keeper_come_out(0, 1, 0, pos, vel, np.array([ball], dtype=float),
+                                 np.array(teams), 52.5, prm)
+
+
+def test_keeper_comes_out_at_a_lone_carrier_in_his_half():
+    # team 1 keeper (player 1) at (51.5, 0), a defender at (0, 20); team 0 carrier at (38, 0) with
+    # the ball at (38.5, 0). C = 0.4 * 38 + 0.6 * 38.5 = 38.3, d = 14.2; shooting point
+    # 20 * 14.2 / 40 = 7.1 m from goal, d_thr = 7.1 short of C, at (45.4, 0); the defender is
+    # 49.6 m from it (> d_thr + 1): out. No other opponent: bias 1, offset 14.2 - 0.5 = 13.7:
+    # the target is (52.5 - 13.7, 0) = (38.8, 0), half a metre in front of C.
     roles = [MIDFIELDER, GOALKEEPER, DEFENDER]
-    pos = np.array([[[38.0, 0.0], [51.5, 0.0], [0.0, 20.0]]])
-    team, role = np.array([0, 1, 1]), np.array(roles)
-    prm = soccer2d.skills._arrays(world([(0, 0)] * 3, [0, 1, 1], roles)[1]).prm
-    # shooting point 20 * 14.5 / 40 = 7.25 m out; the defender is 50 m away: rush
-    assert bots._keeper_rushes(0, 1, 0, pos, team, role, 52.5, prm)
-    # the defender goal-side, at the shooting point: no rush
-    pos[0, 2] = [45.25, 0.0]
-    assert not bots._keeper_rushes(0, 1, 0, pos, team, role, 52.5, prm)
-    # a carrier 30 m out (beyond RUSH_DIST) is never rushed
-    pos[0, 2] = [0.0, 20.0]
-    pos[0, 0] = [22.5, 0.0]
-    assert not bots._keeper_rushes(0, 1, 0, pos, team, role, 52.5, prm)
+    on, tx, ty = _come_out([(38.0, 0.0), (51.5, 0.0), (0.0, 20.0)], [0, 1, 1], roles, (38.5, 0.0))
+    assert on and (tx, ty) == pytest.approx((38.8, 0.0))
+    # from far out too (GRF caps nothing): carrier at (5, 0), ball (5.5, 0): C = 5.3, d = 47.2,
+    # offset 46.7 -> target (5.8, 0)
+    on, tx, ty = _come_out([(5.0, 0.0), (51.5, 0.0), (0.0, 20.0)], [0, 1, 1], roles, (5.5, 0.0))
+    assert on and (tx, ty) == pytest.approx((5.8, 0.0))
+    # the defender at the shooting point: he covers it, the keeper stays
+    on, _, _ = _come_out([(38.0, 0.0), (51.5, 0.0), (45.4, 0.0)], [0, 1, 1], roles, (38.5, 0.0))
+    assert not on
+    # the ball in the other half: never
+    on, _, _ = _come_out([(-5.0, 0.0), (51.5, 0.0), (0.0, 20.0)], [0, 1, 1], roles, (-4.5, 0.0))
+    assert not on
+
+
+def test_keeper_comes_out_less_with_a_second_attacker_near_goal():
+    # as above, plus a second attacker (player 3) at (42.5, 0), 10 m from goal: his threshold
+    # h_thr = 10 - 24 * 10 / 48 = 5, his point (47.5, 0); the keeper's nearest teammate to it
+    # (the defender) is 51.54 m away: s = NormalizedClamp(46.54, 0, 2) = 1;
+    # h = 0.7 (1 - NormalizedClamp(5 / 7.1, 1, 1.5)) = 0.7; bias = 0.3;
+    # offset 0.3 * 13.7 = 4.11: target (48.39, 0)
+    roles = [MIDFIELDER, GOALKEEPER, DEFENDER, MIDFIELDER]
+    on, tx, ty = _come_out([(38.0, 0.0), (51.5, 0.0), (0.0, 20.0), (42.5, 0.0)], [0, 1, 1, 0],
+                           roles, (38.5, 0.0))
+    assert on and (tx, ty) == pytest.approx((52.5 - 0.3 * 13.7, 0.0))
+
+
+def _collects(vel_player, vel_ball, **phys):
+    """Player 0 at (0, 0), a free ball 0.9 m ahead at (0.9, 0): does one step give it to him?"""
+    s, geo = world([(0.0, 0.0), (0.0, 30.0)], [0, 1], **phys)
+    s.ball_pos[0] = [0.9, 0.0]
+    s.vel[0, 0] = vel_player
+    s.ball_vel[0] = vel_ball
+    step(s, Controls.idle(1, 2), geo)        # no command: both drift on (player decay 0.847)
+    return s.ball_owner[0] == 0
+
+
+def test_a_free_ball_is_owned_only_after_a_touch():
+    # GRF owns a ball to its last toucher: standing next to it, or moving away, is no touch
+    assert not _collects([0.0, 0.0], [0.0, 0.0])
+    assert not _collects([-0.5, 0.0], [0.0, 0.0])     # drifts to x = -0.042, still in reach
+    # moving into it, or it rolling into him, is
+    assert _collects([2.0, 0.0], [0.0, 0.0])
+    assert _collects([0.0, 0.0], [-3.0, 0.0])
+    # without touch_to_collect any player in reach collects it
+    assert _collects([0.0, 0.0], [0.0, 0.0], touch_to_collect=False)
+    assert _collects([-0.5, 0.0], [0.0, 0.0], touch_to_collect=False)
+
+
+def _one_touch(actions, ball_at, **phys):
+    """Player 0 (team 0, no ball) at (0, 0), a teammate at (-20, 0), an opponent far away.
+    ``ball_at[t]`` places the free, still ball before step t (None: leave it at (0, 30)).
+    Returns the (step, kick velocity) of each kick his controls ask for, and the state."""
+    s, geo = world([(0.0, 0.0), (-20.0, 0.0), (30.0, 30.0)], [0, 0, 1], **phys)
+    kicks = []
+    for t, a in enumerate(actions, start=1):
+        if ball_at[t - 1] is not None:
+            s.ball_pos[0] = ball_at[t - 1]
+        c = grf_controls(s, geo, np.array([0]), np.array([[a]]))
+        if c.kick[0, 0]:
+            kicks.append((t, tuple(c.kick_vel[0, 0])))
+    return kicks, s
+
+
+def test_a_pass_pressed_without_the_ball_is_played_at_the_first_touch():
+    from soccer2d.actions.grf import ONE_TOUCH_STEPS, SHORT_PASS
+    # pressed at step 1 with the ball 3 m away: no kick, the pass is buffered
+    kicks, s = _one_touch([SHORT_PASS], [(3.0, 0.0)])
+    assert kicks == [] and s.one_touch[0, 0] == SHORT_PASS
+    assert s.one_touch_steps[0, 0] == ONE_TOUCH_STEPS
+    # then "right" for two steps, the ball put 0.5 m from him before step 3: kicked at step 3,
+    # back to the teammate (-x), and the buffer is spent
+    kicks, s = _one_touch([SHORT_PASS, RIGHT, RIGHT], [(3.0, 0.0), None, (0.5, 0.0)])
+    assert [k for k, _ in kicks] == [3] and kicks[0][1][0] < 0
+    assert s.one_touch[0, 0] == 0 and s.one_touch_steps[0, 0] == 0
+    # never in reach: the buffer lasts ONE_TOUCH_STEPS more steps, then is dropped
+    kicks, s = _one_touch([SHORT_PASS] + [RIGHT] * ONE_TOUCH_STEPS,
+                          [(3.0, 0.0)] * (ONE_TOUCH_STEPS + 1))
+    assert kicks == [] and s.one_touch[0, 0] == 0 and s.one_touch_steps[0, 0] == 0
+
+
+def test_a_buffered_shot_leaves_at_one_step_power():
+    from soccer2d.actions.grf import SHOT, shot_power
+    kicks, _ = _one_touch([SHOT, RIGHT], [(3.0, 0.0), (0.5, 0.0)])
+    assert [k for k, _ in kicks] == [2]
+    assert np.hypot(*kicks[0][1]) == pytest.approx(30 * (0.6 + 0.4 * shot_power(1)))
+
+
+def test_the_one_touch_buffer_is_grf_controls_only():
+    from soccer2d.actions.grf import SHORT_PASS
+    kicks, s = _one_touch([SHORT_PASS], [(3.0, 0.0)], grf_controls=False)
+    assert s.one_touch[0, 0] == 0 and [k for k, _ in kicks] == [1]   # asked at once, as before
+
+
+def test_state_check_bounds_the_one_touch_buffer():
+    from soccer2d.state_check import check_world_state
+    env = soccer2d.make_vec("academy_1_vs_1", 1, seed=0, calibrated=True, **GRF_PHYSICS)
+    env.reset()
+    fields = {k: getattr(env.state, k) for k in env.state.__dataclass_fields__}
+    check_world_state(fields, n_players=4, pitch=env.pitch, physics=env.physics,
+                      time_limit=env.time_limit)
+    for name, bad in (("one_touch", 5), ("one_touch_steps", 21)):
+        broken = dict(fields)
+        broken[name] = fields[name].copy()
+        broken[name][0, 0] = bad
+        with pytest.raises(ValueError, match=name):
+            check_world_state(broken, n_players=4, pitch=env.pitch, physics=env.physics,
+                              time_limit=env.time_limit)
 
 
 @pytest.mark.parametrize("drill", ["academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1"])
@@ -183,8 +291,10 @@ def test_first_touch_is_no_change_of_possession_under_grf_rule():
     s.pos[0, 0] = [-20.0, 0.0]
     _, _, term, _, info = env.step(np.zeros((1, 1), dtype=np.int64))
     assert env.state.ball_owner[0] == 1 and not term[0]
-    # then the CM wins it back: a change of possession (CB -> CM) ends the episode
+    # then the CM wins it back (stepping into the loose ball: a touch): a change of possession
+    # (CB -> CM) ends the episode
     env.state.pos[0, 0] = env.state.ball_pos[0] + [0.5, 0.0]
+    env.state.vel[0, 0] = [-1.0, 0.0]
     env.state.pos[0, 1] = [30.0, 0.0]
     env.state.ball_owner[0] = -1
     env.state.ball_vel[0] = 0.0

@@ -20,8 +20,9 @@ ball's owner keeps sending ``shot`` it is buffered (no kick); the command goes
 out when he sends anything else or after ``SHOT_GAUGE_STEPS`` held steps (GRF:
 more than 500 ms), and the ball is kicked ``SHOT_TOUCH_STEPS`` later (the shot
 animation), at a speed that grows with the hold (:func:`shot_power`); losing the
-ball cancels it, and a shot without the ball is not buffered (GRF's one-touch
-shot buffer is not modelled). Without ``grf_controls`` a shot is kicked at once at
+ball cancels it, and a shot without the ball is not buffered as a held shot: a pass or shot pressed
+by a player without the ball waits (at most ``ONE_TOUCH_STEPS``) and is played
+as his first touch, GRF's one-touch buffer. Without ``grf_controls`` a shot is kicked at once at
 full speed. Keepers catch automatically, as in GRF. With ``grf_controls`` a controlled player who is
 his team's man for a loose ball is steered onto it (GRF's magnet, :func:`_magnet_kernel`). Kick actions do nothing unless the player
 can kick the ball (see :mod:`soccer2d.physics`).
@@ -87,6 +88,12 @@ SHOT_GAUGE_STEPS, SHOT_TOUCH_STEPS = 6, 2
 #: 0.70 for a full hold). SHOT_BASE from the same probe: a one-step shot leaves at about
 #: 19 m/s, a held one in "run and shoot" at 28-31 m/s (max_kick 30).
 SHOT_BASE = 0.6
+#: GRF's one-touch buffer (``grf_controls``; ``HumanController``): a pass or shot pressed by a
+#: player without the ball is kept (GRF cancels the buffer after 2000 ms) and played as his
+#: first touch, when the free ball will be within his ``kickable_radius`` at the end of the step
+#: (both moving on at their velocities), or is his own; a buffered shot
+#: leaves at the power of a one-step press.
+ONE_TOUCH_STEPS = 20
 
 
 @jit
@@ -100,7 +107,8 @@ def shot_power(held: int) -> float:
 def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_state, dribble_state,
                 ball_owner, shot_hold, shot_touch, team, is_gk, directions, is_dir,
                 goal_half_width, half_length, ball_decay, dt, max_kick, loft_k, grf_ctrl, move,
-                sprint, dribble, face, kick, kick_vel, kick_loft, tackle, catch):
+                sprint, dribble, face, kick, kick_vel, kick_loft, tackle, catch, ball_pos, ball_vel,
+                ball_air, one_touch, one_touch_steps, kick_r):
     B, N = actions.shape
     P = pos.shape[1]
     for b in range(B):
@@ -109,7 +117,30 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
             p = players[m]
             n = cols[m]   # the column of the output controls
             shoot_now = False
+            one_shot, fired = False, False
+            ka = a        # the kick action this step (a buffered one-touch kick may replace it)
             if grf_ctrl:
+                # GRF's one-touch buffer: a kick pressed without the ball waits for his touch.
+                kick_press = LONG_PASS <= a <= SHOT
+                if ball_owner[b] != p and kick_press:
+                    one_touch[b, p], one_touch_steps[b, p] = a, ONE_TOUCH_STEPS
+                elif one_touch_steps[b, p] > 0 and not kick_press:
+                    one_touch_steps[b, p] -= 1
+                    if one_touch_steps[b, p] == 0:
+                        one_touch[b, p] = 0
+                if one_touch[b, p] > 0:
+                    # In reach at the end of this step (both carried on by their velocities).
+                    d_ball = np.sqrt((pos[b, p, 0] + vel[b, p, 0] * dt - ball_pos[b, 0]
+                                      - ball_vel[b, 0] * dt) ** 2
+                                     + (pos[b, p, 1] + vel[b, p, 1] * dt - ball_pos[b, 1]
+                                        - ball_vel[b, 1] * dt) ** 2)
+                    if ball_owner[b] == p or (ball_owner[b] < 0 and ball_air[b] <= 0.0
+                                              and d_ball <= kick_r):
+                        ka = one_touch[b, p]         # played now, as if pressed with the ball
+                        one_shot, fired = ka == SHOT, True
+                        one_touch[b, p], one_touch_steps[b, p] = 0, 0
+                        shot_hold[b, p], shot_touch[b, p] = 0, 0
+            if grf_ctrl and not one_shot:
                 # GRF's held shot: buffer while held (only by the ball's owner), command on release
                 # or after SHOT_GAUGE_STEPS, touch SHOT_TOUCH_STEPS later; losing the ball cancels.
                 if shot_touch[b, p] > 0:
@@ -135,17 +166,21 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
             dribble[b, n] = (dribble_state[b, p] or a == DRIBBLE) and a != RELEASE_DRIBBLE
             tackle[b, n] = a == SLIDING
             catch[b, n] = is_gk[p]
-            if grf_ctrl and (a == SHOT or shot_touch[b, p] > 0) and not shoot_now:
+            if grf_ctrl and ball_owner[b] != p and not fired and LONG_PASS <= a <= SHOT:
+                continue   # buffered for his first touch: no kick this step
+            if grf_ctrl and (ka == SHOT or shot_touch[b, p] > 0) and not shoot_now and not one_shot:
                 continue   # buffering or in the shot's animation: no kick this step
-            if (a < LONG_PASS or a > SHOT) and not shoot_now:
+            if (ka < LONG_PASS or ka > SHOT) and not shoot_now:
                 continue
             kick[b, n] = True
             px, py = pos[b, p, 0], pos[b, p, 1]
-            if a == SHOT or shoot_now:
+            if ka == SHOT or shoot_now:
                 speed = max_kick
                 if shoot_now:
                     speed = max_kick * (SHOT_BASE + (1.0 - SHOT_BASE) * shot_power(shot_hold[b, p]))
                     shot_hold[b, p] = 0
+                elif one_shot:
+                    speed = max_kick * (SHOT_BASE + (1.0 - SHOT_BASE) * shot_power(1))
                 # Just inside the post away from the opposing keeper (if any).
                 gx = half_length if team[p] == 0 else -half_length
                 gk_y = 0.0
@@ -162,7 +197,7 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
             # the pass's distance; with grf_controls whatever his bearing (GRF's AI_GetPass
             # always picks one, so a lone attacker's pass goes back to his keeper).
             ax, ay = (sx, sy) if (sx != 0.0 or sy != 0.0) else (facing[b, p, 0], facing[b, p, 1])
-            far = a == LONG_PASS or a == HIGH_PASS
+            far = ka == LONG_PASS or ka == HIGH_PASS
             best, tx, ty = -np.inf, px + ax * 20.0, py + ay * 20.0
             for j in range(P):
                 if j == p or team[j] != team[p]:
@@ -179,11 +214,11 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
             dx, dy = tx - px, ty - py
             dist = np.sqrt(dx * dx + dy * dy)
             ux, uy = (dx / dist, dy / dist) if dist > 1e-9 else (0.0, 0.0)
-            if a == HIGH_PASS:
+            if ka == HIGH_PASS:
                 v = lofted_kick_speed(dist, loft_k, dt, max_kick)
                 kick_loft[b, n] = True
             else:
-                v = ground_kick_speed(dist, 5.0 if a == LONG_PASS else 3.0, ball_decay, dt, max_kick)
+                v = ground_kick_speed(dist, 5.0 if ka == LONG_PASS else 3.0, ball_decay, dt, max_kick)
             kick_vel[b, n, 0], kick_vel[b, n, 1] = ux * v, uy * v
 
 
@@ -261,7 +296,8 @@ def grf_controls_into(s: WorldState, geo: Geometry, players: np.ndarray, actions
                 geo.pitch.goal_width / 2.0,
                 geo.pitch.half_length, ph.ball_decay, ph.dt, ph.max_kick_speed,
                 ph.loft_steps_per_mps, ph.grf_controls, c.move, c.sprint, c.dribble, c.face, c.kick,
-                c.kick_vel, c.kick_loft, c.tackle, c.catch)
+                c.kick_vel, c.kick_loft, c.tackle, c.catch, s.ball_pos, s.ball_vel, s.ball_air, s.one_touch,
+                s.one_touch_steps, ph.kickable_radius)
     if ph.grf_controls:
             _magnet_kernel(players, cols, s.pos, s.ball_pos, s.ball_vel, s.ball_owner, s.stun, geo.team,
                        geo.is_gk, c.move, c.face)

@@ -66,9 +66,10 @@ class Scenario:
     n_random : int
         Uniforms per env ``randomize`` needs.
     kickoff_team : int
-        The team the ball belongs to before anyone touches it (for the
-        end on a change of possession), 0 by default; -1: nobody's, so the
-        first touch is no change (GRF's rule).
+        The team the ball belongs to before anyone owns it (for the end on
+        a change of possession: ``WorldState.owned_team`` at reset when the
+        ball starts free), 0 by default; -1: nobody's, so the first
+        possession is no change (GRF's rule).
     bot_ai : str
         The bots' rule set (:data:`soccer2d.bots.AI_NAMES`): ``"classic"``, or
         ``"grf"`` (modelled on GRF's built-in AI; the academy drills).
@@ -135,6 +136,8 @@ def place(state: WorldState, scenario: Scenario, mask: np.ndarray) -> None:
     state.dribble[mask] = False
     state.shot_hold[mask] = 0
     state.shot_touch[mask] = 0
+    state.one_touch[mask] = 0
+    state.one_touch_steps[mask] = 0
     state.cooldown[mask] = 0
     state.stun[mask] = 0
     state.pressure[mask] = 0.0
@@ -142,6 +145,9 @@ def place(state: WorldState, scenario: Scenario, mask: np.ndarray) -> None:
     state.ball_air[mask] = 0.0
     state.ball_owner[mask] = scenario.ball_owner
     state.last_touch[mask] = scenario.ball_owner
+    # The possession before anyone owned the ball (GRF's prev_ball_owned_team).
+    state.owned_team[mask] = (team[scenario.ball_owner] if scenario.ball_owner >= 0
+                              else scenario.kickoff_team)
     state.score[mask] = 0
     state.step[mask] = 0
     if scenario.ball_owner >= 0:
