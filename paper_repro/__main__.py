@@ -39,8 +39,10 @@ EXPERIMENTS = ("goalie", "passing", "table1", "coordination")
 #: What every experiment module must expose (see ``paper_repro/__init__.py``).
 REQUIRED = ("NAME", "PROFILES", "runs", "run_one", "summarize", "report_section")
 PROFILE_NAMES = ("quick", "default")
-#: ``--profile`` choices; an experiment without a ``"full"`` (or ``"paper"``) profile runs its
-#: ``"default"``.
+#: ``--profile`` choices every experiment takes; an experiment without a ``"full"`` (or
+#: ``"paper"``) profile runs its ``"default"``. One experiment run alone also takes any other
+#: key of its own ``PROFILES`` (e.g. ``passing --profile learners``); its report and summary
+#: are then ``OUT/report-<name>-<profile>.md`` and ``OUT/summary-<name>-<profile>.json``.
 CLI_PROFILES = ("quick", "default", "full", "paper")
 
 
@@ -100,8 +102,9 @@ class Options:
     experiment : str
         One of :data:`EXPERIMENTS`, or ``"all"``.
     profile : str
-        ``"quick"`` (``--quick``), ``"default"`` or ``"full"`` (``--profile``): the key into
-        each ``PROFILES`` (``"full"`` falls back to ``"default"`` where there is none).
+        ``"quick"`` (``--quick``), ``"default"``, ``"full"``, ``"paper"`` or one experiment's
+        own profile (``--profile``): the key into each ``PROFILES`` (``"full"`` and
+        ``"paper"`` fall back to ``"default"`` where there is none).
     out : str
         Output folder ``OUT`` (``--out``, default ``results``).
     backend : str
@@ -174,11 +177,12 @@ def build_parser(experiments: tuple[str, ...] = EXPERIMENTS) -> argparse.Argumen
                              f"{', '.join(experiments)} in that order")
     parser.add_argument("--quick", action="store_true",
                         help="the short profile (<= 2 minutes on 2 cores); the tests run it")
-    parser.add_argument("--profile", choices=CLI_PROFILES, default=None,
+    parser.add_argument("--profile", default=None, metavar="NAME",
                         help="quick, default (the default), full (default plus the slow "
                              "runs, e.g. coordination's PPO) or paper (coordination: PPO at the "
                              "paper's budgets, <= 60 minutes on 2 cores); experiments without "
-                             "one run default")
+                             "one run default. One experiment alone also takes its own "
+                             "profiles (passing: learners)")
     parser.add_argument("--out", default="results", metavar="DIR",
                         help="output folder (default: results)")
     parser.add_argument("--backend", choices=("joblib", "dask", "serial"), default="joblib",
@@ -208,6 +212,12 @@ def parse_options(argv: list[str] | None = None) -> Options:
         parser.error("--scheduler needs --backend dask")
     if args.quick and args.profile not in (None, "quick"):
         parser.error(f"--quick contradicts --profile {args.profile}")
+    if args.profile is not None and args.profile not in CLI_PROFILES:
+        own = () if args.experiment == "all" else tuple(
+            k for k in load_experiment(args.experiment).PROFILES if k not in CLI_PROFILES)
+        if args.profile not in own:
+            where = "" if args.experiment == "all" else f", or {args.experiment}'s own: {own}"
+            parser.error(f"--profile must be one of {CLI_PROFILES}{where}; got {args.profile!r}")
     profile = "quick" if args.quick else (args.profile or "default")
     return Options(experiment=args.experiment, profile=profile,
                    out=args.out, backend=args.backend, jobs=args.jobs,
@@ -320,6 +330,8 @@ def _main(argv: list[str], options: Options, names: tuple[str, ...], start_wall:
         "accept_other_versions": options.accept_other_versions,
     }
     suffix = "" if options.experiment == "all" else f"-{options.experiment}"
+    if options.profile not in CLI_PROFILES:       # an experiment's own profile
+        suffix += f"-{options.profile}"
     report_path, summary_path = out / f"report{suffix}.md", out / f"summary{suffix}.json"
     atomic_write_text(report_path, render_report(header, sections))
     atomic_write_text(summary_path, _json_text(

@@ -25,16 +25,38 @@ the bots play everyone else:
 ``equal_match``
     As ``equal``, in the match.
 
-The learner of each agent is a table of L_R-I learning automata (``learner="automaton"``,
-"adjusting the decision-making probability with feedback", section 3.2) or Q-learning
-(``learner="q"``, :func:`hila.cycle.make_q_agents` with one Dyna planning backup per
-decision, ``n_planning=1``). The measure is the *pass-success
-rate*: the fraction of the cycles of a block that end in a completed pass (a cycle that
-loses the ball or times out without passing counts as a failure). Also reported:
-the pass accuracy (completed / played passes) and the share of refused requests.
+The learner of each agent (``learner``, one of ``LEARNERS``), every one a library learner
+through its public API, fed ``r_i = W_i R`` at every decision:
 
-Config fields (``PROFILES[...]``; one run = one method and seed)
------------------------------------------------------------------
+``"automaton"``
+    A table of L_R-I learning automata (:class:`hila.learners.LearningAutomaton`,
+    ``penalty_rate=0``; "adjusting the decision-making probability with feedback",
+    section 3.2): ``p += reward_rate * r_i * (e_a - p)`` for ``r_i > 0``.
+``"automaton_lrp"``
+    The same automata as L_R-P (``penalty_rate > 0``): also a penalty step of size
+    ``penalty_rate * |r_i|`` for ``r_i < 0``. R is never negative unless
+    ``failure_reward < 0`` (:class:`paper_repro.passing_env.PassingDrillTeam`), so this
+    learner requires it.
+``"softmax_pg"``
+    Tabular softmax REINFORCE (:class:`hila.learners.SoftmaxPolicyGradient`, no
+    baseline): one decision is one bandit step whose return is ``r_i``,
+    ``theta[s] += pg_alpha * r_i * (e_a - pi(. | s))``.
+``"q"``
+    Q-learning (:func:`hila.cycle.make_q_agents` with one Dyna planning backup per
+    decision, ``n_planning=1``).
+
+The first three take steps proportional to the size of ``r_i``, so the weights W scale
+each agent's learning directly; greedy Q-learning from a zero table with rewards >= 0
+ignores a positive scale of its reward. ``PROFILES["learners"]`` compares HILA with equal
+weights for the three (:func:`compare_to_equal`).
+
+The measure is the *pass-success rate*: the fraction of the cycles of a block that end in
+a completed pass (a cycle that loses the ball or times out without passing counts as a
+failure). Also reported: the pass accuracy (completed / played passes) and the share of
+refused requests.
+
+Config fields (``PROFILES[...]``; one run = one method, learner and seed)
+--------------------------------------------------------------------------
 n_cycles : int
     Learning cycles (pass attempts) per run of a drill line.
 match_n_cycles, match_seeds : int
@@ -47,9 +69,20 @@ seeds : int
     Seeds per method (0 .. seeds - 1).
 methods : list of str
     Lines to run, from ``METHODS``.
-learner : {"automaton", "q"}
+learner : {"automaton", "automaton_lrp", "softmax_pg", "q"}
+    The learner of every run (see above).
+learners : list of str, optional
+    Several learners, one sweep each over ``methods`` and ``seeds`` (the ``bots`` line,
+    which learns nothing, only with the first); replaces ``learner``.
 reward_rate : float
-    L_R-I step size (automaton).
+    Automaton reward step size (both automata).
+penalty_rate : float
+    L_R-P penalty step size in (0, 1] (``automaton_lrp``).
+pg_alpha : float
+    Softmax policy-gradient step size > 0 (``softmax_pg``).
+failure_reward : float
+    R in [-1, 0] of the decision that ends a cycle without a completed pass (0: the
+    paper's R; < 0 needed by ``automaton_lrp``).
 alpha, epsilon, gamma : float
     Q-learning (learner "q"); gamma is also step (8)'s discount.
 n_levels : int
@@ -70,7 +103,7 @@ from typing import Any
 import numpy as np
 
 from hila.cycle import HilaCycle, make_q_agents
-from hila.learners import LearningAutomaton
+from hila.learners import LearningAutomaton, SoftmaxPolicyGradient
 from hila.mas import Agent
 from paper_repro.passing_env import MatchPassingTeam, PassingDrillTeam, bot_pass_cycles
 from paper_repro.record_schema import (
@@ -84,30 +117,40 @@ from paper_repro.record_schema import (
     Text,
     per,
 )
+from paper_repro.table1_stats import bootstrap_ci
 from soccer2d.atomic import atomic_open, atomic_savefig
 
 NAME = "passing"
 METHODS = ("hila", "equal", "bots", "hila_match", "equal_match")
 MATCH_METHODS = ("hila_match", "equal_match")
-LEARNERS = ("automaton", "q")
+LEARNERS = ("automaton", "automaton_lrp", "softmax_pg", "q")
+#: The learners' names in the report.
+LEARNER_NAMES = {"automaton": "L_R-I", "automaton_lrp": "L_R-P", "softmax_pg": "softmax PG",
+                 "q": "Q-learning (Dyna)"}
 
-_COMMON = {"learner": "automaton", "reward_rate": 0.3, "alpha": 0.1, "epsilon": 0.1,
+_COMMON = {"learner": "automaton", "reward_rate": 0.3, "penalty_rate": 0.3, "pg_alpha": 1.0,
+           "failure_reward": 0.0, "alpha": 0.1, "epsilon": 0.1,
            "gamma": 0.9, "n_levels": 3, "eta": 0.1, "eta_prime": 1.0, "decision_steps": 5,
            "max_decisions": 10, "max_flight": 30, "match_length_steps": 3000,
            "methods": list(METHODS)}
 
-#: The profiles: ``quick`` (<= ~45 s on 2 cores) and ``default`` (<= ~6 min).
+#: The profiles: ``quick`` (<= ~45 s on 2 cores), ``default`` (<= ~6 min) and ``learners``
+#: (HILA against equal weights for L_R-I, L_R-P and softmax PG, <= ~15 min on one core:
+#: ``python -m paper_repro passing --profile learners``).
 PROFILES: dict[str, dict] = {
     "quick": {**_COMMON, "n_cycles": 600, "block": 100, "seeds": 5,
               "match_n_cycles": 300, "match_seeds": 3},
     "default": {**_COMMON, "n_cycles": 4000, "block": 250, "seeds": 6,
                 "match_n_cycles": 2000, "match_seeds": 4},
+    "learners": {**_COMMON, "learners": ["automaton", "automaton_lrp", "softmax_pg"],
+                 "methods": ["hila", "equal"], "failure_reward": -1.0,
+                 "n_cycles": 2000, "block": 250, "seeds": 10},
 }
 
 #: The run's own fields (the rest of a profile is the sweep's).
-_RUN_KEYS = ("method", "n_cycles", "block", "learner", "reward_rate", "alpha", "epsilon",
-             "gamma", "n_levels", "eta", "eta_prime", "decision_steps", "max_decisions",
-             "max_flight")
+_RUN_KEYS = ("method", "n_cycles", "block", "learner", "reward_rate", "penalty_rate",
+             "pg_alpha", "failure_reward", "alpha", "epsilon", "gamma", "n_levels", "eta",
+             "eta_prime", "decision_steps", "max_decisions", "max_flight")
 
 
 def runs(profile: dict) -> list:
@@ -115,16 +158,61 @@ def runs(profile: dict) -> list:
     from paper_repro.runner import Run
 
     _check_profile(profile)
+    learners = profile_learners(profile)
     out = []
-    for method in profile["methods"]:
-        config = {k: profile[k] for k in _RUN_KEYS if k != "method"}
-        config["method"] = method
-        seeds = profile["seeds"]
-        if method in MATCH_METHODS:
-            config["n_cycles"], seeds = profile["match_n_cycles"], profile["match_seeds"]
-            config["match_length_steps"] = profile["match_length_steps"]
-        out += [Run(NAME, config, seed) for seed in range(int(seeds))]
+    for learner in learners:
+        for method in profile["methods"]:
+            if method == "bots" and learner != learners[0]:
+                continue                                    # the bots learn nothing
+            config = {k: profile[k] for k in _RUN_KEYS if k != "method"}
+            config["method"], config["learner"] = method, learner
+            seeds = profile["seeds"]
+            if method in MATCH_METHODS:
+                config["n_cycles"], seeds = profile["match_n_cycles"], profile["match_seeds"]
+                config["match_length_steps"] = profile["match_length_steps"]
+            out += [Run(NAME, config, seed) for seed in range(int(seeds))]
     return out
+
+
+def profile_learners(profile: dict) -> list[str]:
+    """The learners a profile sweeps: ``profile["learners"]``, else ``[profile["learner"]]``.
+
+    Raises
+    ------
+    ValueError
+        An unknown learner (naming ``LEARNERS``), an empty or repeated list.
+    """
+    learners = profile.get("learners")
+    if learners is None:
+        learners = [profile.get("learner")]
+    if isinstance(learners, str) or not isinstance(learners, (list, tuple)) or not learners:
+        raise ValueError(f"learners must be a non-empty list of names from {LEARNERS}, got "
+                         f"{learners!r}")
+    for name in learners:
+        _check_learner_name(name)
+    if len(set(learners)) != len(learners):
+        raise ValueError(f"learners must not repeat a name, got {list(learners)}")
+    return list(learners)
+
+
+def _check_learner_name(name: Any) -> None:
+    if not isinstance(name, str) or name not in LEARNERS:
+        raise ValueError(f"learner must be one of {LEARNERS}, got {name!r}")
+
+
+def _check_learner(config: dict) -> None:
+    """The learner's name and the settings it needs (ValueError naming what is wrong)."""
+    name = config.get("learner")
+    _check_learner_name(name)
+    if name == "automaton_lrp":
+        b = config.get("penalty_rate")
+        if isinstance(b, bool) or not isinstance(b, (int, float)) or not 0.0 < b <= 1.0:
+            raise ValueError(f"learner 'automaton_lrp' (L_R-P) needs penalty_rate in (0, 1], "
+                             f"got {b!r} (penalty_rate 0 is L_R-I: learner 'automaton')")
+        if not config.get("failure_reward", 0.0) < 0.0:
+            raise ValueError("learner 'automaton_lrp' (L_R-P) needs failure_reward < 0: with "
+                             "R >= 0 its penalty step never runs and it is L_R-I, got "
+                             f"failure_reward={config.get('failure_reward', 0.0)!r}")
 
 
 def _check_profile(profile: dict) -> None:
@@ -137,19 +225,27 @@ def _check_profile(profile: dict) -> None:
     bad = [m for m in profile["methods"] if m not in METHODS]
     if bad:
         raise ValueError(f"methods must be from {METHODS}, got {bad}")
+    for learner in profile_learners(profile):
+        _check_learner({**profile, "learner": learner})
 
 
 def _agents(env: PassingDrillTeam, config: dict, rng: np.random.Generator) -> list[Agent]:
-    L = int(config["n_levels"])
-    if config["learner"] == "q":
+    """The four agents with ``config["learner"]``, each learner on its own spawned stream."""
+    _check_learner(config)
+    L, learner = int(config["n_levels"]), config["learner"]
+    if learner == "q":
         return make_q_agents(env, rng, n_levels=L, alpha=config["alpha"],  # Dyna, as before
                              gamma=config["gamma"], epsilon=config["epsilon"], n_planning=1)
-    if config["learner"] != "automaton":
-        raise ValueError(f"learner must be one of {LEARNERS}, got {config['learner']!r}")
     agents = []
     for i, child in enumerate(rng.spawn(env.n_agents)):
         n_s, n_a = env.n_local_states[i] * L, env.n_actions[i]
-        f = LearningAutomaton(n_s, n_a, reward_rate=config["reward_rate"], rng=child)
+        if learner == "softmax_pg":        # update(s, a, G): one decision, one bandit step
+            f = SoftmaxPolicyGradient(n_s, n_a, alpha=config["pg_alpha"], gamma=config["gamma"],
+                                      rng=child)
+        else:                              # L_R-I (penalty_rate 0) or L_R-P
+            b = config["penalty_rate"] if learner == "automaton_lrp" else 0.0
+            f = LearningAutomaton(n_s, n_a, reward_rate=config["reward_rate"], penalty_rate=b,
+                                  rng=child)
         agents.append(Agent(n_s, n_a, f, n_planning=0, name=f"attacker{i}"))
     return agents
 
@@ -160,8 +256,9 @@ def run_one(config: dict, seed: int) -> dict:
     Returns
     -------
     dict (JSON-able)
-        ``outcomes``: counts per block of each outcome (``completed``, ``failed``,
-        ``lost``, ``timeout``); ``success``: the pass-success rate per block;
+        ``method``, ``learner`` and ``seed`` of the run; ``outcomes``: counts per block of
+        each outcome (``completed``, ``failed``, ``lost``, ``timeout``); ``success``: the
+        pass-success rate per block;
         ``accuracy``: completed / played passes per block (NaN -> None when none was
         played); ``refused``: refused requests per block; for the learning lines the
         final H, H' and the mean weights of holder / receiver / others at completed passes.
@@ -169,6 +266,7 @@ def run_one(config: dict, seed: int) -> dict:
     method = config["method"]
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    _check_learner(config)
     n_cycles, block = int(config["n_cycles"]), int(config["block"])
     if n_cycles < 1 or block < 1 or n_cycles % block:
         raise ValueError(f"n_cycles must be a positive multiple of block, got {n_cycles}, "
@@ -185,9 +283,10 @@ def run_one(config: dict, seed: int) -> dict:
         if method in MATCH_METHODS:
             if "match_length_steps" not in config:
                 raise KeyError(f"method {method!r} needs config['match_length_steps']")
-            env = MatchPassingTeam(length_steps=int(config["match_length_steps"]), **env_kw)
+            env = MatchPassingTeam(length_steps=int(config["match_length_steps"]),
+                                   failure_reward=config.get("failure_reward", 0.0), **env_kw)
         else:
-            env = PassingDrillTeam(**env_kw)
+            env = PassingDrillTeam(failure_reward=config.get("failure_reward", 0.0), **env_kw)
         agents = _agents(env, config, rng)
         driver = HilaCycle(env, agents, eta=config["eta"], eta_prime=config["eta_prime"],
                            n_levels=int(config["n_levels"]),
@@ -216,7 +315,8 @@ def run_one(config: dict, seed: int) -> dict:
     kb = kicked.reshape(-1, block).sum(axis=1)
     success = [counts["completed"][i] / block for i in range(len(kb))]
     accuracy = [counts["completed"][i] / kb[i] if kb[i] else None for i in range(len(kb))]
-    return {"method": method, "block": block, "outcomes": counts, "success": success,
+    return {"method": method, "learner": config["learner"], "seed": int(seed),
+            "block": block, "outcomes": counts, "success": success,
             "accuracy": accuracy, "kicked": kb.tolist(),
             "refused": refused.reshape(-1, block).sum(axis=1).tolist(), **extra}
 
@@ -243,7 +343,8 @@ def _blocks_add_up(result: dict, config: dict) -> str | None:
 
 #: What :func:`run_one` returns and :func:`summarize` reads (checked by the runner on reuse).
 RESULT_SCHEMA = Schema(
-    {"method": Text(lambda c: [c["method"]]), "block": Integer(per("block"), per("block")),
+    {"method": Text(lambda c: [c["method"]]), "learner": Text(lambda c: [c["learner"]]),
+     "seed": Integer(0), "block": Integer(per("block"), per("block")),
      "outcomes": DictOf(ListOf(Integer(0, per("block")), length=_n_blocks), keys=OUTCOMES),
      "success": ListOf(Real(0, 1), length=_n_blocks),
      "accuracy": ListOf(Nullable(Real(0, 1)), length=_n_blocks),
@@ -252,6 +353,85 @@ RESULT_SCHEMA = Schema(
      "H": Anything(), "H_prime": Anything(),
      "weights_at_pass": ListOf(Real(0, 1), length=3)},
     optional=("H", "H_prime", "weights_at_pass"), checks=(_blocks_add_up,))
+
+
+#: What :func:`compare_to_equal` concludes.
+VERDICTS = ("HILA better", "equal better", "cannot be told apart")
+#: Bootstrap resamples of each CI in the summary, and the seed of their generator.
+CI_RESAMPLES, CI_SEED = 10_000, 0
+
+
+def verdict(diff_ci: tuple[float, float]) -> str:
+    """``"HILA better"`` if the CI of hila - equal is above 0, ``"equal better"`` if below,
+    else (it covers 0, ends included) ``"cannot be told apart"``."""
+    lo, hi = (float(v) for v in diff_ci)
+    if not lo <= hi:
+        raise ValueError(f"diff_ci must be (low, high) with low <= high, got {diff_ci!r}")
+    return VERDICTS[0] if lo > 0.0 else VERDICTS[1] if hi < 0.0 else VERDICTS[2]
+
+
+def compare_to_equal(hila: np.ndarray, equal: np.ndarray, rng: np.random.Generator,
+                     n_resamples: int = CI_RESAMPLES, level: float = 0.95) -> dict:
+    """HILA against equal weights over seeds: means and percentile bootstrap CIs.
+
+    The CIs are :func:`paper_repro.table1_stats.bootstrap_ci` (percentile bootstrap of the
+    mean) over the seeds: of ``hila``, of ``equal``, and of the paired differences
+    ``hila[k] - equal[k]`` (the two runs of seed k start from the same generator state).
+    Only the seeds are resampled: each value is one seed's number (e.g. the pass-success
+    rate of its final block), the cycles inside it are not resampled.
+
+    Parameters
+    ----------
+    hila, equal : array_like, shape (n,)
+        One finite number per seed, in the same seed order.
+    rng : numpy.random.Generator
+        Draws the resamples (hila's CI, then equal's, then the difference's).
+    n_resamples : int
+        Resamples per CI (>= 1).
+    level : float
+        Confidence level in (0, 1).
+
+    Returns
+    -------
+    dict (JSON-able)
+        ``n_seeds``; ``hila``, ``equal``, ``diff`` (hila - equal): each ``{"mean": float,
+        "ci": [low, high]}``; ``verdict``: :func:`verdict` of the difference's CI.
+    """
+    h, e = np.asarray(hila, dtype=np.float64), np.asarray(equal, dtype=np.float64)
+    if h.ndim != 1 or h.shape != e.shape or h.size == 0:
+        raise ValueError(f"hila and equal must be non-empty 1-d arrays of one value per seed, "
+                         f"of the same length, got shapes {h.shape} and {e.shape}")
+    out: dict[str, Any] = {"n_seeds": int(h.size)}
+    for name, x in (("hila", h), ("equal", e), ("diff", h - e)):
+        lo, hi = bootstrap_ci(x, rng, n_resamples, level)
+        out[name] = {"mean": float(x.mean()), "ci": [lo, hi]}
+    out["verdict"] = verdict(out["diff"]["ci"])
+    return out
+
+
+def _final_blocks_by_seed(results: list[dict]) -> dict[int, float]:
+    """Seed -> the pass-success rate of the run's final block."""
+    return {int(r["seed"]): float(r["success"][-1]) for r in results}
+
+
+def _families(results: list[dict]) -> dict[str, dict]:
+    """:func:`compare_to_equal` of the drill's final blocks, per learner that ran both lines.
+
+    Seeds paired by number (only those both lines ran); each family's CIs from its own
+    ``default_rng(CI_SEED)``, so they do not depend on the other families.
+    """
+    out = {}
+    for learner in LEARNERS:
+        h = _final_blocks_by_seed([r for r in results
+                                   if r["method"] == "hila" and r["learner"] == learner])
+        e = _final_blocks_by_seed([r for r in results
+                                   if r["method"] == "equal" and r["learner"] == learner])
+        seeds = sorted(set(h) & set(e))
+        if seeds:
+            out[learner] = {**compare_to_equal([h[s] for s in seeds], [e[s] for s in seeds],
+                                               np.random.default_rng(CI_SEED)),
+                            "seeds": seeds}
+    return out
 
 
 def _band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -276,12 +456,17 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
 
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    learners = profile_learners(profile)
     by_method: dict[str, list[dict]] = {}
     for r in results:
-        by_method.setdefault(r["method"], []).append(r)
+        if r["learner"] == learners[0]:
+            by_method.setdefault(r["method"], []).append(r)
     rows, summary = [], {"methods": {}, "profile": {k: profile.get(k) for k in
                                                      ("n_cycles", "block", "seeds", "learner",
                                                       "reward_rate", "n_levels")}}
+    summary["profile"].update({"learner": learners[0], "learners": learners,
+                               **{k: profile.get(k) for k in ("penalty_rate", "pg_alpha",
+                                                               "failure_reward", "alpha")}})
     summary["profile"].update({k: profile.get(k) for k in ("match_n_cycles", "match_seeds")})
     summary["profile"]["timeout_s"] = round(0.1 * profile["decision_steps"]
                                             * profile["max_decisions"], 3)
@@ -342,7 +527,51 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
         for row in rows:
             w.writerow([row[0], row[1]] + [f"{v:.6f}" for v in row[2:5]] + [row[5]])
     summary["figure"], summary["csv"] = "passing_success.png", "passing_success.csv"
+    summary["families"] = _families(results)
+    if len(learners) > 1:
+        _write_learners_outputs(results, summary["families"], out_dir)
+        summary["learners_figure"], summary["learners_csv"] = ("passing_learners.png",
+                                                               "passing_learners.csv")
     return summary
+
+
+def _write_learners_outputs(results: list[dict], families: dict, out_dir: pathlib.Path) -> None:
+    """``passing_learners.png``: hila and equal per learner (median, IQR band over seeds);
+    ``passing_learners.csv``: one row per learner, the final-block comparison."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(families)
+    fig, axes = plt.subplots(1, max(len(names), 1), figsize=(4.2 * max(len(names), 1), 3.8),
+                             sharey=True, squeeze=False)
+    for ax, learner in zip(axes[0], names):
+        for method, colour in (("hila", "tab:blue"), ("equal", "tab:orange")):
+            rs = [r for r in results if r["method"] == method and r["learner"] == learner]
+            S = np.array([r["success"] for r in rs], dtype=np.float64)     # (seeds, blocks)
+            med, lo, hi = _band(S)
+            x = rs[0]["block"] * np.arange(1, S.shape[1] + 1)
+            ax.plot(x, med, color=colour, label=f"{method} ({S.shape[0]} seeds)")
+            ax.fill_between(x, lo, hi, color=colour, alpha=0.2, linewidth=0)
+        f = families[learner]
+        ax.set_title(f"{LEARNER_NAMES[learner]}: final block diff {f['diff']['mean']:+.3f}",
+                     fontsize=10)
+        ax.set_xlabel("learning cycles (pass attempts)")
+        ax.set_ylim(0, 1)
+        ax.legend(loc="lower right", fontsize=8)
+    axes[0][0].set_ylabel("pass-success rate per block")
+    fig.suptitle("HILA against equal weights: median over seeds, band = 25-75%", fontsize=11)
+    fig.tight_layout()
+    atomic_savefig(fig, out_dir / "passing_learners.png", dpi=120)
+    plt.close(fig)
+    with atomic_open(out_dir / "passing_learners.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["learner", "n_seeds", "hila", "hila_lo", "hila_hi", "equal", "equal_lo",
+                    "equal_hi", "diff", "diff_lo", "diff_hi", "verdict"])
+        for learner, f in families.items():
+            w.writerow([learner, f["n_seeds"]] + [
+                f"{v:.6f}" for k in ("hila", "equal", "diff")
+                for v in (f[k]["mean"], *f[k]["ci"])] + [f["verdict"]])
 
 
 def _fmt(x: Any) -> str:
@@ -380,6 +609,11 @@ def report_section(summary: dict) -> str:
                    f"levels). Pass accuracy = completed / played passes (it leaves out the "
                    f"cycles without a pass; the bots pass only when pressed). Figure "
                    f"`{summary.get('figure')}`, data `{summary.get('csv')}`.")]
+    if len(p.get("learners") or ()) > 1:
+        lines[-1] += (f" This table holds the first learner's lines only; the learners "
+                      f"{', '.join(p['learners'])} are compared below (figure "
+                      f"`{summary.get('learners_figure')}`, data "
+                      f"`{summary.get('learners_csv')}`).")
     if any(m in ms for m in MATCH_METHODS):
         lines += ["", (f"The lines `hila_match` and `equal_match` use the 22-player state: the "
                        f"same learners inside the full 11 v 11 match, E(t) = the positions and "
@@ -405,4 +639,45 @@ def report_section(summary: dict) -> str:
                            f"{w[0]:.3f} and the receiver's {w[1]:.3f} against {w[2]:.3f} for "
                            f"each other agent ({'holds' if holds else 'does not hold'} "
                            f"on average; equal weights would be 0.250).")]
+    lines += _families_section(summary)
     return "\n".join(lines) + "\n"
+
+
+def _ci(c: dict, signed: bool = False) -> str:
+    f = "{:+.3f}" if signed else "{:.3f}"
+    return f"{f.format(c['mean'])} ({f.format(c['ci'][0])} to {f.format(c['ci'][1])})"
+
+
+def _families_section(summary: dict) -> list[str]:
+    """The table of :func:`compare_to_equal` per learner (none without a hila/equal pair)."""
+    fams = summary.get("families") or {}
+    if not fams:
+        return []
+    p = summary.get("profile", {})
+    lines = ["", "### HILA against equal weights, per learner (drill, final block)", "",
+             ("| learner | seeds | HILA | equal weights | HILA - equal | verdict |"),
+             "| --- | ---: | --- | --- | --- | --- |"]
+    for learner, f in fams.items():
+        lines.append(f"| {LEARNER_NAMES.get(learner, learner)} (`{learner}`) | {f['n_seeds']} | "
+                     f"{_ci(f['hila'])} | {_ci(f['equal'])} | {_ci(f['diff'], True)} | "
+                     f"{f['verdict']} |")
+    lines += ["", (f"Pass-success rate of each run's final block ({p.get('block')} cycles, "
+                   f"ending at cycle {p.get('n_cycles')}), mean over seeds with a 95% "
+                   f"percentile bootstrap CI ({CI_RESAMPLES} resamples of the seeds, "
+                   f"`default_rng({CI_SEED})`; only the seeds are resampled, not the cycles "
+                   f"inside a block). HILA - equal is paired by seed (the two runs of a seed "
+                   f"start from the same generator state). Verdict: HILA (equal) better when "
+                   f"the CI of the difference lies above (below) 0, else cannot be told "
+                   f"apart. R = 1 for a completed pass, {p.get('failure_reward')} for a cycle "
+                   f"ending without one; r_i = W_i R. "
+                   + "; ".join(rule for name, rule in (
+                       ("automaton", f"L_R-I: reward step {p.get('reward_rate')} * r_i, no "
+                                     f"penalty step"),
+                       ("automaton_lrp", f"L_R-P: reward step {p.get('reward_rate')} * r_i, "
+                                         f"penalty step {p.get('penalty_rate')} * |r_i|"),
+                       ("softmax_pg", f"softmax PG: REINFORCE, step {p.get('pg_alpha')} * "
+                                      f"r_i, no baseline"),
+                       ("q", f"Q-learning: alpha {p.get('alpha')}, one Dyna backup"))
+                       if name in fams)
+                   + ".")]
+    return lines

@@ -39,7 +39,11 @@ Negotiation (section 3.1 (2))
     ``restore_failed`` on a lost one.
 Reinforcement R(t)
     1.0 for a completed pass (a teammate of the passer wins the ball, the drill's own
-    ``reward="passing"``), 0 otherwise.
+    ``reward="passing"``), 0 otherwise. With ``failure_reward = f < 0`` (default 0, the
+    paper's R), the decision that ends a cycle without a completed pass (``failed``,
+    ``lost`` or ``timeout``) gets ``R = f`` instead: an unfavourable response, the signal
+    an L_R-P automaton's penalty step needs (f in [-1, 0] keeps ``r_i = W_i R`` in the
+    automaton's [-1, 1]).
 Memberships (HILA step 7)
     ``M_H``: only the passer's row is observed, and only when he played a pass:
     ``M_H[h, j] = 1`` for the teammate j who received it, 0 for the others (all 0 when the
@@ -324,6 +328,9 @@ class PassingDrillTeam:
         :func:`bot_pass_cycles`).
     noise : bool
         The simulator's kick and contest noise (off: deterministic physics, for tests).
+    failure_reward : float
+        ``R`` in [-1, 0] of the decision that ends a cycle without a completed pass
+        (default 0; see the module docstring).
     """
 
     n_agents = N_ATTACKERS
@@ -333,9 +340,15 @@ class PassingDrillTeam:
 
     def __init__(self, *, decision_steps: int = 5, max_decisions: int = 10, max_flight: int = 30,
                  mark_distance: float = 3.0, lane_clear: float = 2.0,
-                 negotiation: bool = True, bots: bool = False, noise: bool = True) -> None:
+                 negotiation: bool = True, bots: bool = False, noise: bool = True,
+                 failure_reward: float = 0.0) -> None:
         _check_counts(decision_steps=decision_steps, max_decisions=max_decisions,
                       max_flight=max_flight)
+        if isinstance(failure_reward, (bool, np.bool_)) or not isinstance(
+                failure_reward, (int, float, np.integer, np.floating)) \
+                or not -1.0 <= failure_reward <= 0.0:
+            raise ValueError(f"failure_reward must be a number in [-1, 0], got {failure_reward!r}")
+        self.failure_reward = float(failure_reward)
         for name, v in (("mark_distance", mark_distance), ("lane_clear", lane_clear)):
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0 (m), got {v!r}")
@@ -489,7 +502,8 @@ class PassingDrillTeam:
             self._M_H = None
         self._M_Hp = target_memberships(self.raw(), self.holder(), **self._geo_kw())
         self._restart = ended or outcome in ("failed", "lost")
-        R = 1.0 if outcome == "completed" else 0.0
+        R = 1.0 if outcome == "completed" else 0.0 if outcome == "running" \
+            else self.failure_reward
         return R, outcome != "running", info
 
     # --- skills -------------------------------------------------------------
@@ -554,7 +568,9 @@ class MatchPassingTeam(PassingDrillTeam):
     max_wait : int
         Env steps the bots may play, between cycles, for team 0 to win the ball back
         (a new match after that).
-    decision_steps, max_decisions, max_flight, mark_distance, lane_clear, negotiation, noise
+    decision_steps, max_decisions, max_flight, mark_distance, lane_clear, negotiation
+        As in :class:`PassingDrillTeam`.
+    noise, failure_reward
         As in :class:`PassingDrillTeam`.
     """
 
