@@ -43,7 +43,9 @@ from paper_repro.table1_stats import (
     PAPER_ROW,
     bootstrap_ci,
     describe_games,
+    nested_bootstrap_ci,
     paper_stats,
+    seed_verdict,
     ten_game_table,
 )
 from paper_repro.table1_team import (
@@ -76,6 +78,12 @@ PROFILES: dict[str, dict] = {
                 "train_batches": 3, "train_games": 32, "eval_games": 40,
                 "params": dataclasses.asdict(TeamParams())},
 }
+#: The verdicts over training seeds (issue 12): the default runs with 10 training seeds, so
+#: each variant's margin and each ablation's difference from HILA get a CI over seeds
+#: (``python -m paper_repro table1 --profile seeds``; 400 evaluation games a variant).
+PROFILES["seeds"] = {**PROFILES["default"], "name": "seeds", "seeds": list(range(10))}
+#: Fewer training seeds than this give CIs but no verdicts.
+MIN_VERDICT_SEEDS = 10
 
 
 def runs(profile: dict) -> list:
@@ -222,6 +230,8 @@ def _md(summary: dict) -> str:
                      f"{dec} | {d['refused_share']:.0%} | "
                      + "/".join(f"{q:.2f}" for q in d["keeper_probs"]) + " | "
                      + ", ".join(f"{m:+.2f}" for m in d["per_seed_margin"].values()) + " |")
+    if summary.get("over_seeds"):
+        lines += _seed_md(summary["over_seeds"])
     h = v.get(summary["first_variant"])
     if h is not None and sum(h["level_visits"]):
         edges = [-52.5, *ZONE_EDGES.tolist(), 52.5]
@@ -283,16 +293,71 @@ def summarize(results: list[dict], profile: dict, out_dir: pathlib.Path) -> dict
                     for r, _ in per_run if r["variant"] == name for g in r["games"]]
             lo, hi = bootstrap_ci(np.array(diff, dtype=float), rng)
             d["vs_control"] = {"mean": float(np.mean(diff)), "ci_low": lo, "ci_high": hi}
+    over_seeds = _over_seeds(per_run, profile, rng)
     summary = {"profile": profile.get("name", "custom"), "first_variant": profile["variants"][0], "train_batches": profile["train_batches"],
                "train_games": profile["train_games"],
                "length_steps": profile["length_steps"], "ten_games": ten,
                "paper_row": [list(p) for p in PAPER_ROW], "paper": paper_stats(),
-               "variants": variants}
+               "variants": variants, "over_seeds": over_seeds}
     md = _md(summary)
     atomic_write(out_dir / "table1.md", md)
     _plot(variants, out_dir / "table1_margins.png")
     print(md, flush=True)
     return summary
+
+
+def _margins_by_seed(per_run: list, variant: str) -> dict[int, np.ndarray]:
+    """{seed: margins B - A of that seed's evaluation games, in game order} of a variant."""
+    return {seed: np.array([g["score_B"] - g["score_A"] for g in r["games"]], dtype=float)
+            for r, seed in per_run if r["variant"] == variant}
+
+
+def _over_seeds(per_run: list, profile: dict, rng: np.random.Generator) -> dict:
+    """Each variant's margin, and each variant's difference from ``hila``, with 95% CIs over
+    training seeds (games nested: :func:`~paper_repro.table1_stats.nested_bootstrap_ci`).
+
+    The difference is paired: seed k of a variant and seed k of ``hila`` play the same
+    evaluation games (env seeds from the run seed only), so the nested values are the
+    game-by-game differences of the two runs of that seed.
+    """
+    out: dict = {"n_seeds": len(profile["seeds"]), "margin": {}, "vs_hila": {}}
+    by_variant = {v: _margins_by_seed(per_run, v) for v in profile["variants"]}
+    for v, groups in by_variant.items():
+        lo, hi = nested_bootstrap_ci(list(groups.values()), rng)
+        out["margin"][v] = {"mean": float(np.mean([g.mean() for g in groups.values()])),
+                            "ci_low": lo, "ci_high": hi}
+    ref = by_variant.get("hila")
+    if ref is None:
+        return out
+    for v, groups in by_variant.items():
+        if v == "hila":
+            continue
+        diffs = [groups[k] - ref[k] for k in groups if k in ref]
+        lo, hi = nested_bootstrap_ci(diffs, rng)
+        out["vs_hila"][v] = {"mean": float(np.mean([d.mean() for d in diffs])),
+                             "ci_low": lo, "ci_high": hi, "verdict": seed_verdict((lo, hi))}
+    return out
+
+
+def _seed_md(o: dict) -> list[str]:
+    lines = ["", f"### Conclusions over training seeds ({o['n_seeds']} training seeds a variant; "
+             "95% CIs resample the seeds, then each seed's games)", "",
+             "| team B | mean margin B - A | 95% CI over seeds | minus full HILA | 95% CI over "
+             "seeds | verdict |", "|---|---|---|---|---|---|"]
+    for v, m in o["margin"].items():
+        d = o["vs_hila"].get(v)
+        word = d["verdict"] if d and o["n_seeds"] >= MIN_VERDICT_SEEDS else "needs ≥ 10 seeds"
+        tail = (f"{d['mean']:+.2f} | [{d['ci_low']:+.2f}, {d['ci_high']:+.2f}] | {word} |"
+                if d else "— | — | (the reference) |")
+        lines.append(f"| {ABLATIONS[v]} | {m['mean']:+.2f} | [{m['ci_low']:+.2f}, "
+                     f"{m['ci_high']:+.2f}] | " + tail)
+    lines += ["", "A verdict says what the ablation's difference from full HILA shows: it "
+              "*hurts* (the CI lies below 0: the variant does worse than full HILA), it *helps* "
+              "(above 0), or the two *cannot be told apart* (the CI covers 0)."]
+    if o["n_seeds"] < MIN_VERDICT_SEEDS:
+        lines += ["", f"Only {o['n_seeds']} training seeds: too few for verdicts; the report's "
+                  "verdicts come from `--profile seeds` (10 seeds)."]
+    return lines
 
 
 def _plot(variants: dict, path: pathlib.Path) -> None:
@@ -352,4 +417,16 @@ def report_section(summary: dict) -> str:
             + (f"Against the control (B = the bots, the same games) the margin gains "
                f"{h['vs_control']['mean']:+.2f} [{h['vs_control']['ci_low']:+.2f}, "
                f"{h['vs_control']['ci_high']:+.2f}]." if "vs_control" in h else ""))
+        p = summary["paper"]
+        text += ["", "Goals per game, A : B (B / A):", "",
+                 "| | A | B | B / A |", "|---|---|---|---|",
+                 f"| paper (10 games) | {p['mean_A']:.2f} | {p['mean_B']:.2f} | "
+                 f"{_ratio(p['mean_B'], p['mean_A'])} |"]
+        for name, d in v.items():
+            text.append(f"| ours: {ABLATIONS[name]} ({d['n_games']} games) | {d['mean_A']:.2f} | "
+                        f"{d['mean_B']:.2f} | {_ratio(d['mean_B'], d['mean_A'])} |")
     return "\n".join(text) + "\n"
+
+
+def _ratio(b: float, a: float) -> str:
+    return f"{b / a:.2f}" if a > 0 else ("—" if b == 0 else "∞ (A scored none)")

@@ -42,6 +42,59 @@ def bootstrap_ci(values: np.ndarray, rng: np.random.Generator, n_resamples: int 
     return float(lo), float(hi)
 
 
+def nested_bootstrap_ci(groups, rng: np.random.Generator, n_resamples: int = 10000,
+                        level: float = 0.95) -> tuple[float, float]:
+    """Percentile bootstrap interval of a mean over training seeds, games nested in seeds.
+
+    ``groups[k]`` holds the values (e.g. the margins of its evaluation games) of training
+    seed k. One resample draws as many seeds as there are, with replacement, then within
+    each drawn seed as many of its values as it has, with replacement; its statistic is
+    the mean over the drawn seeds of their means (every seed weighs the same). The
+    interval is the ``(1 - level) / 2`` and ``(1 + level) / 2`` quantiles of those
+    statistics. It covers both sources of variation: which training runs were drawn and
+    which games each played (Davison & Hinkley 1997, section 3.8, two-stage resampling).
+
+    Parameters
+    ----------
+    groups : sequence of (n_k,) finite numbers, at least one group, each n_k >= 1
+    rng : numpy.random.Generator
+    n_resamples : int >= 1
+    level : float in (0, 1)
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator")
+    gs = [np.asarray(g, dtype=np.float64) for g in groups]
+    if not gs or any(g.ndim != 1 or g.size == 0 or not np.all(np.isfinite(g)) for g in gs):
+        raise ValueError("groups must be a non-empty sequence of non-empty 1-d arrays of "
+                         "finite numbers")
+    if isinstance(n_resamples, bool) or not isinstance(n_resamples, (int, np.integer)) or n_resamples < 1:
+        raise ValueError(f"n_resamples must be an integer >= 1, got {n_resamples!r}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level must be in (0, 1), got {level!r}")
+    R, S = int(n_resamples), len(gs)
+    seeds = rng.integers(0, S, size=(R, S))          # stage 1: the drawn seeds
+    slot_means = np.empty((R, S))
+    for j in range(S):                                # stage 2: each drawn seed's games
+        for k, g in enumerate(gs):
+            rows = np.flatnonzero(seeds[:, j] == k)
+            if rows.size:
+                slot_means[rows, j] = g[rng.integers(0, g.size, size=(rows.size, g.size))].mean(axis=1)
+    stats = slot_means.mean(axis=1)
+    lo, hi = np.quantile(stats, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    return float(lo), float(hi)
+
+
+def seed_verdict(ci: tuple[float, float]) -> str:
+    """What a difference's CI over seeds says: ``"hurts"`` (entirely below 0),
+    ``"helps"`` (entirely above 0) or ``"cannot be told apart"`` (it covers 0)."""
+    lo, hi = float(ci[0]), float(ci[1])
+    if hi < 0.0:
+        return "hurts"
+    if lo > 0.0:
+        return "helps"
+    return "cannot be told apart"
+
+
 def format_scores(scores) -> list[str]:
     """``["3:11", ...]`` from pairs (A, B)."""
     return [f"{int(a)}:{int(b)}" for a, b in scores]

@@ -12,6 +12,8 @@ from paper_repro.table1_match import play_batch
 from paper_repro.table1_stats import (
     PAPER_ROW,
     bootstrap_ci,
+    nested_bootstrap_ci,
+    seed_verdict,
     describe_games,
     ten_game_table,
 )
@@ -68,6 +70,32 @@ def test_bootstrap_ci_brackets_the_mean_of_a_hand_made_sample():
         bootstrap_ci(np.array([]), np.random.default_rng(0))
     with pytest.raises(TypeError):
         bootstrap_ci(x, 0)
+
+
+def test_nested_bootstrap_over_seeds_by_hand():
+    # two seeds whose games all scored 1 and 3: a resample draws two seeds, so its mean is
+    # 1 (p 1/4), 2 (1/2) or 3 (1/4); the 2.5 % and 97.5 % quantiles are 1 and 3
+    lo, hi = nested_bootstrap_ci([np.full(3, 1.0), np.full(3, 3.0)], np.random.default_rng(0),
+                                 n_resamples=20000)
+    assert (lo, hi) == (1.0, 3.0)
+    # one seed: only its games vary; equal games give a zero-width interval
+    assert nested_bootstrap_ci([np.full(5, 2.0)], np.random.default_rng(0)) == (2.0, 2.0)
+    # the seed level matters: ten seeds of wholly different means give a wide interval
+    # where the games-only bootstrap of the pooled games (the same 100 numbers) is far narrower
+    groups = [np.full(10, float(k)) for k in range(10)]
+    lo_s, hi_s = nested_bootstrap_ci(groups, np.random.default_rng(3), n_resamples=4000)
+    lo_g, hi_g = bootstrap_ci(np.concatenate(groups), np.random.default_rng(3), n_resamples=4000)
+    assert lo_s < 4.5 < hi_s and (hi_s - lo_s) > 2.5 * (hi_g - lo_g)
+    with pytest.raises(ValueError, match="groups"):
+        nested_bootstrap_ci([np.array([1.0]), np.array([])], np.random.default_rng(0))
+    with pytest.raises(TypeError, match="Generator"):
+        nested_bootstrap_ci([np.array([1.0])], 0)
+
+
+def test_seed_verdicts():
+    assert seed_verdict((-0.5, -0.1)) == "hurts"
+    assert seed_verdict((0.1, 0.4)) == "helps"
+    assert seed_verdict((-0.2, 0.3)) == seed_verdict((0.0, 0.3)) == "cannot be told apart"
 
 
 def test_describe_games_on_the_papers_row():
