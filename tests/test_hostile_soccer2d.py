@@ -303,7 +303,7 @@ PROBS = {"intercept_prob", "tackle_prob", "sliding_prob", "catch_prob", "dribble
          "carry_speed_factor", "parry_factor"}
 INTS = {"sliding_stun_steps", "kick_cooldown_steps"}
 NON_NEGATIVE = {"kick_noise_deg", "loft_steps_per_mps", "ball_stop_speed", "sprint_tackle_factor"}
-BOOLS = {"noise", "back_pass_catch", "grf_controls"}
+BOOLS = {"noise", "back_pass_catch", "grf_controls", "touch_to_collect"}
 DEFAULTS = {**PitchConfig().__dict__, **PhysicsConfig().__dict__}
 
 
