@@ -397,7 +397,9 @@ def _pass_velocity(sx, sy, rpx, rpy, rvx, rvy, lofted, arrive_speed, prm):
             T = k * dt * lofted_kick_speed(D, k, dt, vmax)
         else:
             v_g = ground_kick_speed(D, arrive_speed, d, dt, vmax)
-            if d < 1.0:
+            if d <= 0.0:  # the ball stops after its first step
+                T = dt
+            elif d < 1.0:
                 ratio = max(1.0 - D * c1 / v_g, d ** INTERCEPT_HORIZON)
                 T = np.log(ratio) * (dt / np.log(d))
             else:  # no rolling friction: constant speed

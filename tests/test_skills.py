@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import soccer2d
 from soccer2d import skills as S
 from soccer2d.config import PhysicsConfig, PitchConfig
 from soccer2d.controls import FIELDS, Controls
@@ -353,3 +354,15 @@ def test_skill_controls_into_writes_exactly_its_columns():
     assert (full.move[:, [0, 3]] == 5.0).all() and full.kick[:, [0, 3]].all()
     with pytest.raises(ValueError, match="skill actions"):
         S.skill_controls_into(s, geo, players, np.full((B, 2), 99), full, cols)
+
+
+def test_a_pass_with_no_rolling_ball_is_finite():
+    # ball_decay 0 (allowed: a probability): the ball stops after one step, so the pass's
+    # travel time is one step; the lead used to be log(0) / log(0) = NaN (found by the
+    # hostile config test: a keeper's pass with catch_radius 1e6 and ball_decay 0)
+    env = soccer2d.make_vec("academy_3_vs_1", 2, seed=1, catch_radius=1e6, ball_decay=0.0)
+    env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(4):
+        env.step(rng.integers(0, 19, (2, env.n_agents)))
+        assert np.isfinite(env.state.facing).all() and np.isfinite(env.state.ball_pos).all()
