@@ -66,7 +66,7 @@ def render_report(header: dict, sections: Sequence[tuple[str, str]]) -> str:
     ----------
     header : dict
         ``command`` (str), ``date`` (str), ``machine`` (dict from :func:`machine_info`),
-        ``git`` (``{"commit", "dirty"}``), ``profile`` (str), ``backend`` (str),
+        ``git`` (``{"commit", "dirty"}``, optionally ``"diff"``), ``profile`` (str), ``backend`` (str),
         ``jobs`` (int), ``total_seconds`` (float) and ``experiments``: a list of dicts with
         ``name``, ``seconds``, ``runs``, ``computed``, ``resumed``. Optional:
         ``code_version`` (str, this code's version label) and ``record_versions``
@@ -84,7 +84,9 @@ def render_report(header: dict, sections: Sequence[tuple[str, str]]) -> str:
     git = header["git"]
     commit = git.get("commit") or "unknown (no git)"
     if git.get("dirty"):
-        commit += " (with uncommitted changes)"
+        diff = git.get("diff")
+        commit += f" (with uncommitted changes {diff[:8]})" if isinstance(diff, str) else \
+            " (with uncommitted changes)"
     lines = [
         "# Paper reproductions",
         "",

@@ -238,21 +238,27 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 
 @functools.lru_cache(maxsize=1)
 def git_commit() -> dict:
-    """``{"commit": sha or None, "dirty": bool or None}`` of the repository holding this file.
+    """``{"commit": sha or None, "dirty": bool or None, "diff": hex or None}`` of this repository.
 
+    ``diff`` names the uncommitted changes to tracked files: the first 16 hex digits of
+    the SHA-256 of ``git diff HEAD --binary``, ``None`` on a clean tree. Two trees at one
+    commit with different edits thus have different code versions (:func:`code_version`).
     Uses read-only git commands (``GIT_OPTIONAL_LOCKS=0``, so ``git status`` never writes
-    the index); ``None`` when git or the repository is not there.
+    the index); all ``None`` when git or the repository is not there.
     """
     env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0"}
+
+    def git(*args: str, text: bool = True):
+        return subprocess.run(["git", *args], cwd=_REPO, env=env, text=text, capture_output=True,
+                              timeout=30, check=True).stdout
     try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=_REPO, env=env, text=True,
-                             capture_output=True, timeout=10, check=True).stdout.strip()
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                                cwd=_REPO, env=env, text=True, capture_output=True,
-                                timeout=10, check=True).stdout
+        sha = git("rev-parse", "HEAD").strip()
+        dirty = bool(git("status", "--porcelain", "--untracked-files=no").strip())
+        diff = hashlib.sha256(git("diff", "HEAD", "--binary", text=False)).hexdigest()[:16] \
+            if dirty else None
     except (OSError, subprocess.SubprocessError):
-        return {"commit": None, "dirty": None}
-    return {"commit": sha or None, "dirty": bool(status.strip())}
+        return {"commit": None, "dirty": None, "diff": None}
+    return {"commit": sha or None, "dirty": dirty, "diff": diff}
 
 
 def _dist_version(name: str) -> str | None:
@@ -343,32 +349,45 @@ def _init_worker(env_state: tuple[tuple[str, str | None], ...]) -> None:
 
 
 #: The ``versions`` entries that make a record's code version (see :func:`code_version`).
-CODE_VERSION_KEYS = ("git_commit", "hila-soccer2d")
+CODE_VERSION_KEYS = ("git_commit", "git_diff", "hila-soccer2d")
+#: ``git_diff`` of a record made on a dirty tree before the diff was recorded: matches nothing.
+UNKNOWN_DIFF = "unknown"
 
 
 def code_version(versions: Any = None) -> dict:
-    """``{"git_commit": sha or None, "hila-soccer2d": version or None}``.
+    """``{"git_commit": sha or None, "git_diff": hex or None, "hila-soccer2d": version or None}``.
+
+    ``git_diff`` is :func:`git_commit`'s ``diff``: None on a clean tree, so a record made
+    with uncommitted changes is this code's only if this tree has the same changes.
 
     Parameters
     ----------
     versions : dict, optional
-        A record's ``versions``; without it, this code's own version.
+        A record's ``versions``; without it, this code's own version. A record marked
+        ``git_dirty`` without a ``git_diff`` gets :data:`UNKNOWN_DIFF`.
     """
     if versions is None:
-        return {"git_commit": git_commit()["commit"],
+        g = git_commit()
+        return {"git_commit": g["commit"], "git_diff": g["diff"],
                 "hila-soccer2d": _dist_version("hila-soccer2d")}
     if not isinstance(versions, dict):
         return {k: None for k in CODE_VERSION_KEYS}
-    return {k: versions.get(k) for k in CODE_VERSION_KEYS}
+    out = {k: versions.get(k) for k in CODE_VERSION_KEYS}
+    if versions.get("git_dirty") and not out["git_diff"]:
+        out["git_diff"] = UNKNOWN_DIFF
+    return out
 
 
 def version_label(versions: Any) -> str:
-    """A short label of a record's code version: ``"commit 1a2b3c4d5e6f, hila-soccer2d 0.1.0"``."""
+    """A short label of a record's code version: ``"commit 1a2b3c4d5e6f, hila-soccer2d 0.1.0"``,
+    with ``" (with uncommitted changes 0123abcd)"`` after the commit for a dirty tree."""
     v = code_version(versions)
     commit = v["git_commit"]
     label = f"commit {commit[:12]}" if isinstance(commit, str) else "unknown commit"
-    if isinstance(versions, dict) and versions.get("git_dirty"):
-        label += " (with uncommitted changes)"
+    if isinstance(versions, dict) and (versions.get("git_dirty") or v["git_diff"]):
+        diff = v["git_diff"]
+        label += f" (with uncommitted changes {diff[:8]})" if isinstance(diff, str) else \
+            " (with uncommitted changes)"
     return f"{label}, hila-soccer2d {v['hila-soccer2d'] or 'unknown'}"
 
 
@@ -394,7 +413,7 @@ def _record_problem(record: Any, run: Run, schema: Schema | None,
             return f"does not match the {run.experiment} result schema: {problem}"
     if not accept_other_versions and code_version(record["versions"]) != code_version():
         return (f"was computed by another code version ({version_label(record['versions'])}; "
-                f"this code: {version_label({**code_version(), 'git_dirty': False})}); "
+                f"this code: {version_label(code_version())}); "
                 "pass accept_other_versions=True (--accept-other-versions) to reuse it")
     return None
 
@@ -664,7 +683,8 @@ def run_sweep(fn: Callable[[dict, int], dict], runs: Sequence[Run],
     from tqdm.auto import tqdm
 
     names = ", ".join(dict.fromkeys(run.experiment for run in runs))
-    parent = {"git_commit": git_commit()["commit"], "git_dirty": git_commit()["dirty"]}
+    parent = {"git_commit": git_commit()["commit"], "git_dirty": git_commit()["dirty"],
+              "git_diff": git_commit()["diff"]}
     held: set[int] = set()
     pending = list(todo)
     told_waiting = False

@@ -154,6 +154,30 @@ def test_a_record_of_another_code_version_is_recomputed_unless_accepted(tmp_path
     assert "All run records were computed by this code" in report
 
 
+def test_records_of_uncommitted_changes_are_reused_only_on_the_same_changes(tmp_path, log):
+    """Issue 12 item 5: one commit with different edits is a different code version."""
+    runs = trust.make_runs(3, call_log=str(log))
+    first = _sweep(runs, tmp_path)
+    here = code_version()
+    commit = here["git_commit"]
+    other = "cd" * 8
+    paths = [result_path(r, tmp_path) for r in runs]
+    # run 0: another edit of this commit; run 1: dirty, diff never recorded; run 2: as here
+    _edit(paths[0], lambda r: r["versions"].update(git_commit=commit, git_dirty=True, git_diff=other))
+    _edit(paths[1], lambda r: (r["versions"].update(git_commit=commit, git_dirty=True),
+                               r["versions"].pop("git_diff", None)))
+    assert code_version(json.loads(paths[0].read_text())["versions"])["git_diff"] == other
+    assert code_version(json.loads(paths[1].read_text())["versions"])["git_diff"] == "unknown"
+    label0 = version_label(json.loads(paths[0].read_text())["versions"])
+    assert label0.endswith(f"(with uncommitted changes {other[:8]}), hila-soccer2d "
+                           f"{here['hila-soccer2d'] or 'unknown'}")
+    with pytest.warns(RuntimeWarning, match="another code version"):
+        again = _sweep(runs, tmp_path)
+    assert again == first and trust.calls(log) == ["0", "0", "1", "1", "2"]
+    # a record of this very tree (its diff, or clean) is reused
+    assert code_version(json.loads(paths[2].read_text())["versions"]) == here
+
+
 def _header(counts, current):
     return {"command": "python -m paper_repro trust", "date": "today",
             "machine": {"node": "n", "platform": "p", "cpus": 2, "python": "3"},
