@@ -55,6 +55,12 @@ Profiles (``PROFILES``):
     change of possession also ends the episode; ``"academy_soft"``, the same with softer
     tackles and catches), same drills, seeds and budgets, compared in one table
     (:mod:`paper_repro.coordination_rules`); the rest of the report uses the paper's rules.
+``layered``
+    ``None``, or the layered option team's runs (:mod:`hila.coordination.options`, this
+    library's addition; :mod:`paper_repro.coordination_layered`): ``drills``, ``seeds``
+    and :func:`~hila.coordination.options.train_option_team`'s ``rounds``, ``frames``
+    (per round), ``n_envs``, ``decision_steps``, ``explore``, ``z``, ``min_count``, and
+    ``eval_episodes``, on which the team and the bots are both evaluated.
 ``ppo``
     ``None``, or the PPO runs (``full`` and ``paper``): ``drills``, ``modes``, ``obs``,
     ``timesteps`` (per drill), ``n_envs``, ``seeds``, ``curve_points``, ``ppo_kwargs``
@@ -79,6 +85,7 @@ from pathlib import Path
 
 from hila.coordination import MODES
 from hila.coordination.ppo_config import FAST_NUM_ENVS, FAST_PPO
+from paper_repro.coordination_layered import render_layered, summarize_layered
 from paper_repro.coordination_report import (
     plot_curves,
     render_section,
@@ -87,7 +94,7 @@ from paper_repro.coordination_report import (
     write_csvs,
 )
 from paper_repro.coordination_rules import render_rules, rules_table
-from paper_repro.coordination_trial import DRILLS, rules_of, run_trial
+from paper_repro.coordination_trial import DRILLS, LAYERED, OPTION_LEARNER, rules_of, run_trial
 from paper_repro.record_schema import DictOf, Integer, ListOf, Nullable, Real, Schema, Text, per
 from paper_repro.runner import Run
 
@@ -98,14 +105,20 @@ _TABULAR = {"learners": ["q"], "alpha": 0.3, "gamma": 0.993, "initial_value": -1
             "rewards": "scoring,checkpoints", "eval_episodes": 200, "eval_seed": 1_000_000,
             "smooth": 3, "tail": 0.2, "tol": 0.1, "threshold": 0.5, "partial": True,
             "drills": list(DRILLS), "modes": list(MODES), "drill_modes": {"academy_1_vs_1": ["concurrent"]}}
+#: The layered option team (``layered``): 2 rounds of 3M frames from the bots, evaluated with
+#: the bots on 1000 episodes.
+_LAYERED = {"drills": list(DRILLS), "seeds": 10, "rounds": 2, "frames": 3_000_000, "n_envs": 512,
+            "decision_steps": 8, "explore": 0.2, "z": 3.0, "min_count": 50, "eval_episodes": 1000}
 PROFILES: dict[str, dict] = {
     "quick": {**_TABULAR, "seeds": 2, "baseline_seeds": 2, "n_envs": 32, "curve_points": 10,
               "timesteps": {"academy_1_vs_1": 100_000, "academy_2_vs_1": 60_000,
-                            "academy_3_vs_1": 30_000}, "ppo": None, "sensitivity": None},
+                            "academy_3_vs_1": 30_000}, "ppo": None, "sensitivity": None,
+              "layered": {**_LAYERED, "drills": ["academy_3_vs_1"], "seeds": 2, "rounds": 1,
+                          "frames": 500_000, "n_envs": 256, "eval_episodes": 200}},
     "default": {**_TABULAR, "seeds": 5, "baseline_seeds": 5, "n_envs": 64, "curve_points": 40,
                 "timesteps": {"academy_1_vs_1": 400_000, "academy_2_vs_1": 300_000,
                               "academy_3_vs_1": 150_000}, "ppo": None,
-                "sensitivity": {"rules": ["academy"], "modes": ["concurrent"]}},
+                "sensitivity": {"rules": ["academy"], "modes": ["concurrent"]}, "layered": dict(_LAYERED)},
 }
 PROFILES["full"] = {**PROFILES["default"],
                     "sensitivity": {"rules": ["academy", "academy_soft"], "modes": ["concurrent"]},
@@ -118,6 +131,7 @@ PROFILES["full"] = {**PROFILES["default"],
 #: ``independent_with_bots``, as in the paper's single-player figures).
 PAPER_BUDGETS = {"academy_1_vs_1": 250_000, "academy_2_vs_1": 2_000_000, "academy_3_vs_1": 250_000}
 PROFILES["paper"] = {**PROFILES["default"], "learners": [], "curve_points": 50, "sensitivity": None,
+                     "layered": None,
                      "timesteps": dict(PAPER_BUDGETS),
                      "ppo": {"drills": list(DRILLS), "modes": list(MODES), "obs": ["simple"], "seeds": 5,
                              "n_envs": FAST_NUM_ENVS, "curve_points": 50, "ppo_kwargs": dict(FAST_PPO),
@@ -131,6 +145,7 @@ def runs(profile: dict) -> list[Run]:
     """Tabular runs (learner, drill, mode, seed), the baselines, the PPO runs if any, then the
     sensitivity runs if any."""
     out = _tabular_runs(profile, profile["modes"], {})
+    out += _layered_runs(profile)
     ppo = profile.get("ppo")
     if ppo:
         for obs in ppo["obs"]:
@@ -149,6 +164,21 @@ def runs(profile: dict) -> list[Run]:
         for rules in sens["rules"]:
             out += _tabular_runs(profile, sens["modes"], {"rules": rules})
     return out
+
+
+_LAYERED_KEYS = ("rounds", "frames", "n_envs", "decision_steps", "explore", "z", "min_count",
+                 "eval_episodes")
+
+
+def _layered_runs(profile: dict) -> list[Run]:
+    """The option team's runs (profile key ``layered``)."""
+    lay = profile.get("layered")
+    if not lay:
+        return []
+    base = {k: lay[k] for k in _LAYERED_KEYS}
+    return [Run(NAME, {**base, "drill": d, "mode": LAYERED, "learner": OPTION_LEARNER, "obs": "tabular",
+                       "eval_seed": profile["eval_seed"]}, s)
+            for d in lay["drills"] for s in range(int(lay["seeds"]))]
 
 
 def _tabular_runs(profile: dict, modes: list[str], extra: dict) -> list[Run]:
@@ -212,13 +242,16 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
     if len(configs) != len(results):
         raise ValueError(f"summarize got {len(results)} results for {len(configs)} runs of this profile")
     pairs = list(zip(configs, results))
-    main = [(c, r) for c, r in pairs if rules_of(c) == "paper"]
+    main = [(c, r) for c, r in pairs if rules_of(c) == "paper" and c.get("learner") != OPTION_LEARNER]
     groups, baselines = summarize_groups(main, k=int(profile["smooth"]),
                                          threshold=float(profile["threshold"]),
                                          fraction=float(profile["tail"]), tol=float(profile["tol"]))
     csvs = write_csvs(groups, baselines, out_dir)
     figures = plot_curves(groups, baselines, out_dir, float(profile["threshold"]))
-    return {"drills": profile["drills"], "modes": profile["modes"], "groups": groups,
+    layered = summarize_layered(pairs, out_dir)
+    if layered:
+        csvs = [*csvs, "coordination_layered.csv"]
+    return {"layered": layered, "drills": profile["drills"], "modes": profile["modes"], "groups": groups,
             "baselines": baselines, "verdicts": verdicts(groups), "figures": figures, "csv": csvs,
             "rules": rules_table(pairs, (profile.get("sensitivity") or {}).get("modes", [])),
             "definitions": {k: profile[k] for k in ("smooth", "tail", "tol", "threshold", "curve_points",
@@ -227,4 +260,5 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
 
 def report_section(summary: dict) -> str:
     """Markdown: the paper's numbers beside ours, the verdicts on its conclusions, the rules table."""
-    return render_section(summary) + render_rules(summary.get("rules", []))
+    return (render_section(summary) + render_layered(summary.get("layered", []))
+            + render_rules(summary.get("rules", [])))

@@ -33,6 +33,13 @@ Baselines (``learner`` ``"random"`` or ``"bots"``, ``mode`` ``"baseline"``): the
 evaluation of a uniformly random team (a fresh table acting greedily breaks every tie at
 random) or of soccer2d's rule-based bots on the attackers; no training, empty curves.
 
+The layered option team (``learner`` ``"options"``, ``mode`` ``"layered"``,
+:mod:`hila.coordination.options`): ``curve_t`` / ``curve_reward`` are per improvement
+round (frames at its end, mean scoring return of its training episodes); config keys
+``rounds``, ``frames`` (per round), ``n_envs``, ``decision_steps``, ``explore``, ``z``,
+``min_count``; the record adds ``policy``, ``options``, ``changed`` and ``bots_returns``,
+the bots evaluated on the same ``eval_episodes`` episodes (paired episode by episode).
+
 Episode rules (config ``rules``, :data:`RULES`; default ``"paper"``): the paper's (a goal,
 the ball going out or the time limit ends an episode), ``"academy"``, GRF's academy rule
 on top (a change of possession ends it too), or ``"academy_soft"``, the academy rule with
@@ -81,7 +88,9 @@ RECORD_KEYS = ("curve_t", "curve_reward", "player_curves", "eval_returns", "time
                "train_seconds", "timesteps_per_s", "obs", "learner")
 TABULAR_LEARNERS = ("q", "sarsa")
 BASELINES = ("random", "bots")
-LEARNER_NAMES = TABULAR_LEARNERS + ("ppo",) + BASELINES
+#: The layered option team (:mod:`hila.coordination.options`), mode :data:`LAYERED`.
+OPTION_LEARNER, LAYERED = "options", "layered"
+LEARNER_NAMES = TABULAR_LEARNERS + ("ppo", OPTION_LEARNER) + BASELINES
 DRILLS = ("academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1")
 #: Episode rules -> the soccer2d.make_vec arguments that set them. ``academy_soft``: the
 #: academy rule with softer contests (tackles 0.2 -> 0.05, sliding tackles 0.6 -> 0.15, the
@@ -250,6 +259,22 @@ def _ppo(config: dict, seed: int) -> dict:
     return record
 
 
+def _options(config: dict, seed: int) -> dict:
+    """The layered option team (:func:`hila.coordination.options.train_option_team`)."""
+    from hila.coordination.options import train_option_team
+    rules_name = rules_of(config)
+    record = train_option_team(
+        config["drill"], seed=seed, rounds=_int(config, "rounds"), frames=_int(config, "frames"),
+        n_envs=_int(config, "n_envs"), decision_steps=_int(config, "decision_steps"),
+        explore=float(config["explore"]), z=float(config["z"]), min_count=_int(config, "min_count", 2),
+        eval_episodes=_int(config, "eval_episodes"), eval_seed=_int(config, "eval_seed", 0),
+        env_kwargs=RULES[rules_name] or None)
+    bots = evaluate_bots(config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0),
+                         **RULES[rules_name])
+    return {**record, "bots_returns": [float(x) for x in bots], "rules": rules_name,
+            "players": list(scenario_players(config["drill"]))}
+
+
 def _none_for_nan(values: list) -> list:
     return [None if v is None or not np.isfinite(v) else float(v) for v in values]
 
@@ -294,6 +319,11 @@ def run_trial(config: dict, seed: int) -> dict:
         if config.get("mode") != "baseline":
             raise ValueError(f"learner {learner!r} is a baseline: config['mode'] must be 'baseline'")
         return check_record(_baseline(config, seed))
+    if learner == OPTION_LEARNER:
+        if config.get("mode") != LAYERED:
+            raise ValueError(f"learner {OPTION_LEARNER!r} is the layered option team: config['mode'] "
+                             f"must be {LAYERED!r}")
+        return check_record(_options(config, seed))
     if config.get("mode") not in MODES:
         raise ValueError(f"config['mode'] must be one of {MODES}, got {config.get('mode')!r}")
     if learner == "ppo":

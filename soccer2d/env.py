@@ -21,6 +21,7 @@ Seeding follows Gymnasium: ``reset(seed=s)`` gives env ``i`` the seed
 from __future__ import annotations
 
 import inspect
+from dataclasses import fields
 from typing import Any, Optional
 
 import numpy as np
@@ -235,6 +236,11 @@ class VecEnv:
         on scoring, so a goal is worth 2 in all).
     academy_rule : bool
         Also end on a change of possession (GRF's academy drills).
+    bot_skill : bool
+        ``skills`` mode only: one more skill action, the last index
+        (``n_actions - 1``), "play this step as soccer2d's bot would" (the
+        scenario's ``bot_ai``), so that a layered learner can leave a player
+        to the bots where it has learned nothing better.
     time_limit : int, optional
         Override the scenario's time limit (steps).
     autoreset : bool
@@ -247,7 +253,7 @@ class VecEnv:
                  seed: Optional[int] = None, controlled: Optional[tuple[int, ...]] = None,
                  action_mode: str = "grf", obs: str = "simple", rewards: str = "scoring",
                  academy_rule: bool = False, time_limit: Optional[int] = None,
-                 autoreset: bool = True, **config: Any):
+                 autoreset: bool = True, bot_skill: bool = False, **config: Any):
         num_envs = check_num_envs(num_envs)
         scen_kw, config = _split_kwargs(scenario, dict(config))
         self.pitch, self.physics = make_config(**config)
@@ -294,9 +300,14 @@ class VecEnv:
         self.n_agents = len(ctrl)
         self.action_mode, self.obs_name, self.rewards = action_mode, obs, rewards
         self.checkpoints = rewards == "scoring,checkpoints"
-        for name, flag in (("academy_rule", academy_rule), ("autoreset", autoreset)):
+        for name, flag in (("academy_rule", academy_rule), ("autoreset", autoreset),
+                           ("bot_skill", bot_skill)):
             if not isinstance(flag, (bool, np.bool_)):
                 raise TypeError(f"{name} must be a bool, got {flag!r}")
+        if bot_skill and action_mode != "skills":
+            raise ValueError(f"bot_skill adds a skill action: it needs action_mode='skills', "
+                             f"got action_mode={action_mode!r}")
+        self.bot_skill = bool(bot_skill)
         self.academy_rule = bool(academy_rule)
         self.time_limit = int(time_limit if time_limit is not None else self.scenario.time_limit)
         self.autoreset = bool(autoreset)
@@ -306,8 +317,8 @@ class VecEnv:
             from . import skills
             self._skills = skills
             # The pass skills depend on the team size: one count per controlled player.
-            self.n_actions = np.array([skills.n_skill_actions(self.roster, p) for p in ctrl],
-                                      dtype=np.int64)
+            self.n_actions = np.array([skills.n_skill_actions(self.roster, p) + self.bot_skill
+                                       for p in ctrl], dtype=np.int64)
         else:
             self.n_actions = {"grf": grf.N_ACTIONS, "commands": len(commands.COMMAND_NAMES),
                               "controls": 0}[action_mode]
@@ -449,10 +460,27 @@ class VecEnv:
             mine = validate_controls(actions, (B, N), self.physics.max_kick_speed)
         else:
             a = self._validate_skills(actions)
-            self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)
+            if not self.bot_skill:
+                self._skills.skill_controls_into(s, geo, self.controlled, a, full, self.controlled)
+                return full
+            bot = a == self.n_actions[None, :] - 1
+            self._skills.skill_controls_into(s, geo, self.controlled, np.where(bot, 0, a), full,
+                                             self.controlled)
+            if bot.any():
+                self._bot_skill_into(bot, full)
             return full
         full.overwrite(self._ctrl_index, mine)
         return full
+
+    def _bot_skill_into(self, bot: np.ndarray, full: Controls) -> None:
+        """Overwrite the controls of the (env, agent) pairs where ``bot`` (B, N) with the bots'."""
+        N = self.n_agents
+        mine = Controls.idle(self.num_envs, N)
+        self._bot_controls_into(self.state, self.geo, self.controlled, mine, np.arange(N),
+                                ai=self.scenario.bot_ai)
+        b, n = np.nonzero(bot)
+        for f in fields(Controls):
+            getattr(full, f.name)[b, self.controlled[n]] = getattr(mine, f.name)[b, n]
 
     def _validate_skills(self, actions: np.ndarray) -> np.ndarray:
         shape = (self.num_envs, self.n_agents)

@@ -188,13 +188,16 @@ def _tiny_profile():
     p.update({"seeds": 2, "baseline_seeds": 1, "drills": ["academy_1_vs_1", "academy_2_vs_1"], "drill_modes": {},
               "n_envs": 16, "curve_points": 5, "eval_episodes": 20,
               "timesteps": {"academy_1_vs_1": 8000, "academy_2_vs_1": 8000}})
+    p["layered"] = {**p["layered"], "drills": ["academy_2_vs_1"], "seeds": 2, "rounds": 1, "frames": 4000,
+                    "n_envs": 16, "eval_episodes": 20}
     return p
 
 
 def test_tiny_profile_end_to_end_writes_figures_tables_and_report(tmp_path):
     profile = _tiny_profile()
     runs = coordination.runs(profile)
-    assert len(runs) == 2 * 4 * 2 + 2 * 2  # drills x modes x seeds + (random, bots) per drill
+    # drills x modes x seeds + (random, bots) per drill + the option team's seeds
+    assert len(runs) == 2 * 4 * 2 + 2 * 2 + 2
     results = run_sweep(coordination.run_one, runs, tmp_path, backend="serial", progress=False)
     summary = coordination.summarize(results, profile, tmp_path)
     json.dumps(summary, allow_nan=False)
@@ -211,6 +214,8 @@ def test_tiny_profile_end_to_end_writes_figures_tables_and_report(tmp_path):
     assert "gave identical evaluation returns" in text  # 1v1: every mode the same single agent
     rows = (tmp_path / "coordination_metrics.csv").read_text().splitlines()
     assert len(rows) == 1 + 2 * 4
+    assert [r["drill"] for r in summary["layered"]] == ["academy_2_vs_1"]
+    assert summary["layered"][0]["seeds"] == 2 and "A layered tabular team against the bots" in text
 
 
 def test_profiles_fit_the_contract():
