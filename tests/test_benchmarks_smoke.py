@@ -113,3 +113,16 @@ def test_compare_skips_a_peer_without_venv(tmp_path, monkeypatch):
     assert res["peer_skipped"] == status["grf"]["why"] and res["peer_runs"] == []
     assert res["ours_stats"]["n"] == 1 and "ratio" not in res
     assert "skipped" in compare.markdown_table([res])
+
+
+def test_ppo_behaviour_reports_what_the_greedy_team_does(tmp_path):
+    gif = tmp_path / "film.gif"
+    proc = _run([str(BENCH / "ppo_behaviour.py"), "--drill", "academy_1_vs_1", "--world", "grf",
+                 "--timesteps", "4096", "--episodes", "6", "--gif", str(gif)])
+    assert proc.returncode == 0, proc.stderr
+    rec = _last_json(proc.stdout)
+    assert rec["episodes"] == 6 and 0 <= rec["goal_for"] + rec["goal_against"] <= 1
+    assert 1 <= rec["mean_length"] <= 400
+    assert sum(rec["ball_owned_share"].values()) == pytest.approx(1.0, abs=0.01)
+    assert set(rec["ball_owned_share"]) <= {"free", "CM", "CB", "GK", "AGK"}
+    assert rec["attacker_actions"] and gif.stat().st_size > 0 and rec["gif"]["steps"] >= 1
