@@ -56,8 +56,11 @@ Profiles (``PROFILES``):
     tackles and catches), same drills, seeds and budgets, compared in one table
     (:mod:`paper_repro.coordination_rules`); the rest of the report uses the paper's rules.
 ``layered``
-    ``None``, or the layered option team's runs (:mod:`hila.coordination.options`, this
-    library's addition; :mod:`paper_repro.coordination_layered`): ``drills``, ``seeds``
+    ``None``, or a list of sets of the layered option team's runs
+    (:mod:`hila.coordination.options`, this library's addition;
+    :mod:`paper_repro.coordination_layered`), each with ``world`` (``"classic"``, soccer2d's
+    default drills, or ``"grf"``, the GRF-modelled ones:
+    :data:`paper_repro.coordination_trial.WORLDS`), ``drills``, ``seeds``
     and :func:`~hila.coordination.options.train_option_team`'s ``rounds``, ``frames``
     (per round), ``n_envs``, ``decision_steps``, ``explore``, ``z``, ``min_count``, and
     ``eval_episodes``, on which the team and the bots are both evaluated.
@@ -106,19 +109,22 @@ _TABULAR = {"learners": ["q"], "alpha": 0.3, "gamma": 0.993, "initial_value": -1
             "smooth": 3, "tail": 0.2, "tol": 0.1, "threshold": 0.5, "partial": True,
             "drills": list(DRILLS), "modes": list(MODES), "drill_modes": {"academy_1_vs_1": ["concurrent"]}}
 #: The layered option team (``layered``): 2 rounds of 3M frames from the bots, evaluated with
-#: the bots on 1000 episodes.
-_LAYERED = {"drills": list(DRILLS), "seeds": 10, "rounds": 2, "frames": 3_000_000, "n_envs": 512,
-            "decision_steps": 8, "explore": 0.2, "z": 3.0, "min_count": 50, "eval_episodes": 1000}
+#: the bots on 1000 episodes; on the GRF-modelled 3 v 1, 4 rounds of 2M (its bots barely
+#: score, so the first improvements are rarer and later rounds build on them).
+_LAYERED = {"world": "classic", "drills": list(DRILLS), "seeds": 10, "rounds": 2, "frames": 3_000_000,
+            "n_envs": 512, "decision_steps": 8, "explore": 0.2, "z": 3.0, "min_count": 50,
+            "eval_episodes": 1000}
+_LAYERED_GRF = {**_LAYERED, "world": "grf", "drills": ["academy_3_vs_1"], "rounds": 4, "frames": 2_000_000}
 PROFILES: dict[str, dict] = {
     "quick": {**_TABULAR, "seeds": 2, "baseline_seeds": 2, "n_envs": 32, "curve_points": 10,
               "timesteps": {"academy_1_vs_1": 100_000, "academy_2_vs_1": 60_000,
                             "academy_3_vs_1": 30_000}, "ppo": None, "sensitivity": None,
-              "layered": {**_LAYERED, "drills": ["academy_3_vs_1"], "seeds": 2, "rounds": 1,
-                          "frames": 500_000, "n_envs": 256, "eval_episodes": 200}},
+              "layered": [{**_LAYERED, "drills": ["academy_3_vs_1"], "seeds": 2, "rounds": 1,
+                           "frames": 500_000, "n_envs": 256, "eval_episodes": 200}]},
     "default": {**_TABULAR, "seeds": 5, "baseline_seeds": 5, "n_envs": 64, "curve_points": 40,
                 "timesteps": {"academy_1_vs_1": 400_000, "academy_2_vs_1": 300_000,
                               "academy_3_vs_1": 150_000}, "ppo": None,
-                "sensitivity": {"rules": ["academy"], "modes": ["concurrent"]}, "layered": dict(_LAYERED)},
+                "sensitivity": {"rules": ["academy"], "modes": ["concurrent"]}, "layered": [dict(_LAYERED), dict(_LAYERED_GRF)]},
 }
 PROFILES["full"] = {**PROFILES["default"],
                     "sensitivity": {"rules": ["academy", "academy_soft"], "modes": ["concurrent"]},
@@ -166,19 +172,22 @@ def runs(profile: dict) -> list[Run]:
     return out
 
 
-_LAYERED_KEYS = ("rounds", "frames", "n_envs", "decision_steps", "explore", "z", "min_count",
+_LAYERED_KEYS = ("world", "rounds", "frames", "n_envs", "decision_steps", "explore", "z", "min_count",
                  "eval_episodes")
 
 
 def _layered_runs(profile: dict) -> list[Run]:
-    """The option team's runs (profile key ``layered``)."""
-    lay = profile.get("layered")
-    if not lay:
-        return []
-    base = {k: lay[k] for k in _LAYERED_KEYS}
-    return [Run(NAME, {**base, "drill": d, "mode": LAYERED, "learner": OPTION_LEARNER, "obs": "tabular",
-                       "eval_seed": profile["eval_seed"]}, s)
-            for d in lay["drills"] for s in range(int(lay["seeds"]))]
+    """The option team's runs (profile key ``layered``: a list of run sets)."""
+    sets = profile.get("layered") or []
+    if isinstance(sets, dict):
+        raise TypeError("profile['layered'] must be a list of run sets (dicts), got one dict")
+    out = []
+    for lay in sets:
+        base = {k: lay[k] for k in _LAYERED_KEYS}
+        out += [Run(NAME, {**base, "drill": d, "mode": LAYERED, "learner": OPTION_LEARNER, "obs": "tabular",
+                           "eval_seed": profile["eval_seed"]}, s)
+                for d in lay["drills"] for s in range(int(lay["seeds"]))]
+    return out
 
 
 def _tabular_runs(profile: dict, modes: list[str], extra: dict) -> list[Run]:

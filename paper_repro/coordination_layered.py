@@ -24,6 +24,7 @@ from paper_repro.table1_stats import nested_bootstrap_ci, seed_verdict
 
 __all__ = ["summarize_layered", "render_layered"]
 
+_WORLD = {"classic": "default", "grf": "GRF-modelled"}
 _VERDICT = {"helps": "beats the bots", "hurts": "worse than the bots",
             "cannot be told apart": "cannot be told apart from the bots"}
 
@@ -34,13 +35,14 @@ def _goals(r: np.ndarray) -> float:
 
 def summarize_layered(pairs: Sequence[tuple[dict, dict]], out_dir: Path, *, seed: int = 0) -> list[dict]:
     """One row per drill with option-team runs; writes ``coordination_layered.csv``."""
-    runs: dict[str, list[tuple[int, dict, dict]]] = {}
+    runs: dict[tuple[str, str], list[tuple[int, dict, dict]]] = {}
     for c, r in pairs:
         if c.get("learner") == OPTION_LEARNER and c.get("mode") == LAYERED and rules_of(c) == "paper":
-            runs.setdefault(c["drill"], []).append((len(runs.get(c["drill"], [])), c, r))
+            key = (c.get("world", "classic"), c["drill"])
+            runs.setdefault(key, []).append((len(runs.get(key, [])), c, r))
     rows = []
     rng = np.random.default_rng(seed)
-    for drill, items in runs.items():
+    for (world, drill), items in runs.items():
         evals = [np.asarray(r["eval_returns"]) for _, _, r in items]
         bases = [np.asarray(r["bots_returns"]) for _, _, r in items]
         if any(e.shape != b.shape for e, b in zip(evals, bases)) or any(
@@ -51,7 +53,7 @@ def summarize_layered(pairs: Sequence[tuple[dict, dict]], out_dir: Path, *, seed
         lo, hi = nested_bootstrap_ci(diffs, rng)
         seed_means = [float(d.mean()) for d in diffs]
         rows.append({
-            "drill": drill, "seeds": len(items), "episodes": int(base.size),
+            "world": world, "drill": drill, "seeds": len(items), "episodes": int(base.size),
             "bots_mean": float(base.mean()), "bots_goals": _goals(base),
             "options_mean": float(np.mean([e.mean() for e in evals])),
             "options_goals": float(np.mean([_goals(e) for e in evals])),
@@ -66,10 +68,10 @@ def summarize_layered(pairs: Sequence[tuple[dict, dict]], out_dir: Path, *, seed
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         with atomic_open(Path(out_dir) / "coordination_layered.csv", "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["drill", "seeds", "episodes", "bots_mean", "options_mean", "diff", "ci_low",
+            w.writerow(["world", "drill", "seeds", "episodes", "bots_mean", "options_mean", "diff", "ci_low",
                         "ci_high", "verdict"])
             for r in rows:
-                w.writerow([r["drill"], r["seeds"], r["episodes"], f"{r['bots_mean']:.4f}",
+                w.writerow([r["world"], r["drill"], r["seeds"], r["episodes"], f"{r['bots_mean']:.4f}",
                             f"{r['options_mean']:.4f}", f"{r['diff']:.4f}", f"{r['ci'][0]:.4f}",
                             f"{r['ci'][1]:.4f}", r["verdict"]])
     return rows
@@ -84,13 +86,14 @@ def render_layered(rows: Sequence[dict]) -> str:
              "100-state table; the policy starts as the bots and a round of Monte Carlo policy "
              "improvement changes a state's option only where its lower confidence bound beats "
              "the current one (`hila.coordination.options`). The team and the bots play the same "
-             "evaluation episodes; the CI is over training seeds, episodes nested.", "",
-             "| drill | seeds | episodes | bots: mean (goals) | option team: mean (goals) | option team − bots "
+             "evaluation episodes; the CI is over training seeds, episodes nested. World: soccer2d's "
+             "default drills, or the GRF-modelled ones (`calibrated=True` with `GRF_PHYSICS`).", "",
+             "| world | drill | seeds | episodes | bots: mean (goals) | option team: mean (goals) | option team − bots "
              "| 95% CI over seeds | per-seed range | verdict | states changed | frames |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         lines.append(
-            f"| {r['drill']} | {r['seeds']} | {r['episodes']} | {r['bots_mean']:+.3f} ({r['bots_goals']:.3f}) | "
+            f"| {_WORLD[r['world']]} | {r['drill']} | {r['seeds']} | {r['episodes']} | {r['bots_mean']:+.3f} ({r['bots_goals']:.3f}) | "
             f"{r['options_mean']:+.3f} ({r['options_goals']:.3f}) | {r['diff']:+.3f} | "
             f"[{r['ci'][0]:+.3f}, {r['ci'][1]:+.3f}] | {r['seed_diff_min']:+.3f} … "
             f"{r['seed_diff_max']:+.3f} | {_VERDICT[r['verdict']]} | {r['changed_states']:.1f} | "

@@ -36,8 +36,8 @@ random) or of soccer2d's rule-based bots on the attackers; no training, empty cu
 The layered option team (``learner`` ``"options"``, ``mode`` ``"layered"``,
 :mod:`hila.coordination.options`): ``curve_t`` / ``curve_reward`` are per improvement
 round (frames at its end, mean scoring return of its training episodes); config keys
-``rounds``, ``frames`` (per round), ``n_envs``, ``decision_steps``, ``explore``, ``z``,
-``min_count``; the record adds ``policy``, ``options``, ``changed`` and ``bots_returns``,
+``world`` (:data:`WORLDS`), ``rounds``, ``frames`` (per round), ``n_envs``,
+``decision_steps``, ``explore``, ``z``, ``min_count``; the record adds ``policy``, ``options``, ``changed`` and ``bots_returns``,
 the bots evaluated on the same ``eval_episodes`` episodes (paired episode by episode).
 
 Episode rules (config ``rules``, :data:`RULES`; default ``"paper"``): the paper's (a goal,
@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 import soccer2d
+from soccer2d.config import GRF_PHYSICS
 from hila.coordination import (
     MODES,
     build,
@@ -98,6 +99,9 @@ DRILLS = ("academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1")
 RULES = {"paper": {}, "academy": {"academy_rule": True},
          "academy_soft": {"academy_rule": True, "tackle_prob": 0.05, "sliding_prob": 0.15,
                           "catch_prob": 0.3}}
+#: Worlds of the layered option team's runs (config ``world``): soccer2d's default drills, or
+#: the GRF-modelled ones (issue 11's calibration: ``calibrated=True`` with ``GRF_PHYSICS``).
+WORLDS = {"classic": {}, "grf": {"calibrated": True, **GRF_PHYSICS}}
 #: The paper's partial evaluations of 3v1 agents trained apart (Tables 3, 4): players driven.
 PARTIAL_TEAMS = {"wings": (0, 2), "left_middle": (0, 1)}
 
@@ -263,15 +267,19 @@ def _options(config: dict, seed: int) -> dict:
     """The layered option team (:func:`hila.coordination.options.train_option_team`)."""
     from hila.coordination.options import train_option_team
     rules_name = rules_of(config)
+    world = config.get("world", "classic")
+    if not isinstance(world, str) or world not in WORLDS:
+        raise ValueError(f"config['world'] must be one of {tuple(WORLDS)}, got {world!r}")
+    env_kwargs = {**WORLDS[world], **RULES[rules_name]}
     record = train_option_team(
         config["drill"], seed=seed, rounds=_int(config, "rounds"), frames=_int(config, "frames"),
         n_envs=_int(config, "n_envs"), decision_steps=_int(config, "decision_steps"),
         explore=float(config["explore"]), z=float(config["z"]), min_count=_int(config, "min_count", 2),
         eval_episodes=_int(config, "eval_episodes"), eval_seed=_int(config, "eval_seed", 0),
-        env_kwargs=RULES[rules_name] or None)
+        env_kwargs=env_kwargs or None)
     bots = evaluate_bots(config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0),
-                         **RULES[rules_name])
-    return {**record, "bots_returns": [float(x) for x in bots], "rules": rules_name,
+                         **env_kwargs)
+    return {**record, "bots_returns": [float(x) for x in bots], "rules": rules_name, "world": world,
             "players": list(scenario_players(config["drill"]))}
 
 

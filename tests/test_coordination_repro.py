@@ -188,8 +188,8 @@ def _tiny_profile():
     p.update({"seeds": 2, "baseline_seeds": 1, "drills": ["academy_1_vs_1", "academy_2_vs_1"], "drill_modes": {},
               "n_envs": 16, "curve_points": 5, "eval_episodes": 20,
               "timesteps": {"academy_1_vs_1": 8000, "academy_2_vs_1": 8000}})
-    p["layered"] = {**p["layered"], "drills": ["academy_2_vs_1"], "seeds": 2, "rounds": 1, "frames": 4000,
-                    "n_envs": 16, "eval_episodes": 20}
+    p["layered"] = [{**p["layered"][0], "drills": ["academy_2_vs_1"], "seeds": 2, "rounds": 1, "frames": 4000,
+                     "n_envs": 16, "eval_episodes": 20}]
     return p
 
 

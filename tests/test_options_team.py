@@ -134,6 +134,10 @@ def test_train_option_team_makes_a_coordination_record():
     assert {k: v for k, v in rec.items() if k not in timing} == {k: v for k, v in again.items() if k not in timing}
     with pytest.raises(ValueError, match="must be 'layered'"):
         run_trial({**config, "mode": "concurrent"}, 0)
+    with pytest.raises(ValueError, match=r"config\['world'\] must be one of"):
+        run_trial({**config, "world": "mars"}, 0)
+    grf = run_trial({**config, "world": "grf", "rounds": 1}, 3)
+    assert grf["world"] == "grf" and grf["bots_returns"] != rec["bots_returns"]
     with pytest.raises(ValueError, match="explore must be a probability"):
         train_option_team("academy_3_vs_1", seed=0, explore=1.5)
 
@@ -158,7 +162,7 @@ def test_layered_summary_pairs_each_seed_with_the_bots(tmp_path):
     assert r["seed_diff_min"] == 0.25 and r["seed_diff_max"] == 0.5 and r["changed_states"] == 4
     assert (tmp_path / "coordination_layered.csv").read_text().count("\n") == 2
     text = render_layered(rows)
-    assert "| academy_3_vs_1 | 2 |" in text and "+0.375" in text
+    assert "| default | academy_3_vs_1 | 2 |" in text and "+0.375" in text and r["world"] == "classic"
     with pytest.raises(ValueError, match="same episodes"):
         summarize_layered([pairs[1], ({**pairs[2][0]}, {**pairs[2][1], "bots_returns": [0.0] * 4})], tmp_path)
     assert summarize_layered(pairs[:1], tmp_path) == []
@@ -167,7 +171,12 @@ def test_layered_summary_pairs_each_seed_with_the_bots(tmp_path):
 def test_profiles_run_the_option_team_with_its_seeds():
     runs = coordination.runs(coordination.PROFILES["default"])
     lay = [r for r in runs if r.config["learner"] == "options"]
-    assert len(lay) == 30 and {r.seed for r in lay} == set(range(10))
+    assert len(lay) == 40 and {r.seed for r in lay} == set(range(10))
     assert {r.config["eval_episodes"] for r in lay} == {1000}
+    assert sorted({(r.config["world"], r.config["drill"]) for r in lay}) == [
+        ("classic", "academy_1_vs_1"), ("classic", "academy_2_vs_1"), ("classic", "academy_3_vs_1"),
+        ("grf", "academy_3_vs_1")]
+    with pytest.raises(TypeError, match="list of run sets"):
+        coordination.runs({**coordination.PROFILES["quick"], "layered": coordination.PROFILES["quick"]["layered"][0]})
     assert [r for r in coordination.runs(coordination.PROFILES["quick"]) if r.config["learner"] == "options"]
     assert not [r for r in coordination.runs(coordination.PROFILES["paper"]) if r.config["learner"] == "options"]
