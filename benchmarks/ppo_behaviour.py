@@ -53,6 +53,8 @@ def main(argv=None) -> int:
     from hila.coordination.ppo_config import FAST_NUM_ENVS, FAST_PPO, GRF_NUM_ENVS
     from hila.coordination.ppo_team import build_ppo_team
 
+    import torch
+    torch.set_num_threads(1)                            # as train_ppo: one core per process
     n_envs, kw = (FAST_NUM_ENVS, dict(FAST_PPO)) if a.setup == "fast" else (GRF_NUM_ENVS, {})
     team = build_ppo_team("concurrent", a.drill, seed=np.random.SeedSequence(a.seed), obs="simple",
                           n_envs=n_envs, ppo_kwargs=kw, env_kwargs=WORLDS[a.world] or None)

@@ -104,7 +104,7 @@ def holder_state(tabular: np.ndarray) -> np.ndarray:
 
 def option_skills(n_teammates: int) -> tuple[tuple[str, ...], np.ndarray]:
     """Option names and the skill index of each for a holder with ``n_teammates`` teammates;
-    ``bot`` gets -1 (the env's last skill, see :func:`_skills_of`)."""
+    ``bot`` gets -1 (played as the env's last skill index, ``bot_skill=True``)."""
     names = OPTIONS + tuple(f"pass_{k}" for k in range(n_teammates))
     idx = [-1] + [_FIXED_SKILL[n] for n in OPTIONS[1:]] + [_FIRST_PASS + k for k in range(n_teammates)]
     return names, np.array(idx, dtype=np.int64)
