@@ -59,14 +59,18 @@ GRF rule set (``ai="grf"``, the academy drills' bots)
     defender rules above with these changes. *With the ball* every outfield
     player follows :func:`_owner_play`: shoot inside GRF's shooting zone, panic
     clearance (mind-set 0 near his own goal), pass to a better-rated teammate,
-    else dribble along GRF's force field (pull to goal, push from opponents not
-    behind him), at the speed level it asks for. *Against a carrier*: a
+    else dribble along GRF's force field (:func:`_dribble_force`: the weighted mean
+    of the goal's pull and the pushes of his five nearest opponents and of the
+    nearer touchline and goal line), at the speed level it asks for. *Against a carrier*: a
     defender man-marks a runner ahead of the carrier (:func:`_marked_runner`),
     else anyone within the hunt radius ``(10 + 10 (1 - mind-set)) * 0.72`` and
     among his team's two nearest presses to GRF's defend point
     (:func:`_defend_point`) and slides only at 0.7-1.6 m with duel likeliness
-    >= 0.7. A keeper comes out at a carrier in his half whom no teammate covers
-    (:func:`_keeper_come_out`).
+    >= 0.7. A keeper waits ``KEEPER_LINE_DISTANCE`` (10 m) out while the ball is in
+    the other half, comes out at a carrier in his half whom no teammate covers
+    (:func:`_keeper_come_out`, reading the ball 0.6 s and more ahead, walking when he
+    goes back along the line), and slides at 0.7-1.6 m with duel likeliness >= 0.7
+    as a defender does (GRF's keeper queues the same sliding command).
 
 Implementation: the rules are written once, in :func:`_bot_kernel`, and use
 the scalar helpers of :mod:`soccer2d.skills` (arrive steering, ball-path
@@ -84,7 +88,7 @@ from ._jit import jit
 from .controls import Controls
 from . import physics
 from .physics import Geometry
-from .skills import (_BOXW, _DT, _HL, _HW, _LOFTK, _MAXKICK, _PDEPTH, _STOP, _TOP, KIND_DRIBBLE,
+from .skills import (_BDEC, _BOXW, _DT, _HL, _HW, _LOFTK, _MAXKICK, _PDEPTH, _STOP, _TOP, KIND_DRIBBLE,
                      KIND_KICK, KIND_SEEK, PASS_ARRIVE_SPEED, POST_INSET, _arrays, _check_cols,
                      _goal_point, _intent, _intercept, _pass_velocity, _players_cols, _store,
                      _unit)
@@ -96,7 +100,12 @@ SHOT_ZONE_DEPTH, SHOT_ZONE_RADIUS = 7.0, 14.0   # idealShotPosFactor > 0.1
 PANIC_DIST = 16.0                                # goalCloseness of the panic clearance
 PASS_MARGIN = 2.0                                # a receiver this much better rated: pass
 KEEPER_PASS_RATING = 0.7                         # GRF rates a pass to the keeper x0.7
-GOAL_PULL, REPEL, REPEL_RANGE, REPEL_LEAD, LINE_RANGE = 0.7, 2.0, 10.0, 0.25, 4.0
+# AI_GetBestDribbleMovement: 0.7 + dribble_offensiveness 0.5 * 0.05 (+ mind-set * 0.05).
+DRIBBLE_GOAL_PULL, DRIBBLE_MIND_PULL, DRIBBLE_CENTER_MAGNET = 0.725, 0.05, 0.5
+DRIBBLE_OPPONENTS, DRIBBLE_LOOKAHEAD = 5, 0.25
+DRIBBLE_REPEL, DRIBBLE_REPEL_SCALE = 2.0, 10.0
+DRIBBLE_LINE_REPEL, DRIBBLE_LINE_SCALE, DRIBBLE_LINE_EXP, DRIBBLE_LINE_OFFSET = 4.0, 20.0, 0.7, 5.0
+GRF_SPRINT_VELOCITY = 8.0
 SPEED_PER_FORCE = 2.6                            # distanceToVelocityMultiplier
 IDLE_DRIBBLE_SWITCH, DRIBBLE_WALK_SWITCH, WALK_SPRINT_SWITCH = 1.8, 4.2, 6.0
 # GRF's defending AI (default_def.cpp, playercontroller.cpp, goalie_default.cpp).
@@ -105,6 +114,9 @@ DEFEND_BACK, DEFEND_LEAD = 0.8, 0.14
 SLIDE_MIN, SLIDE_MAX, SLIDE_DUEL = 0.7, 1.6, 0.7
 MARK_DIST, MARK_GAP = 10.0, 1.5
 CARRIER_LEAD, MATE_LEAD = 0.32, 0.24   # goalie_default.cpp: positions this far ahead (s)
+KEEPER_LINE_DISTANCE = 10.0             # goalie_default.cpp: lineDistance, ball in the other half
+BALL_LEAD, BALL_LEAD_PER_TIME = 0.6, 0.2     # goalie_default.cpp: Predict(600 + 0.2 t_ball ms)
+KEEPER_WALK_LINE = 1.0                 # goalie_default.cpp: walks back along the line within 1 m
 LANE_CLEAR = 2.0
 KEEPER_PASS_OPEN = 5.0
 KEEPER_COLLECT_SPEED = 8.0
@@ -172,38 +184,69 @@ def _mindset(r):
 
 
 @jit
-def _dribble_force(b, o, pos, vel, team, sgn, prm):
-    """GRF's dribble force field (``AI_GetBestDribbleMovement``) on the carrier ``o``.
+def _dribble_force(b, o, pos, vel, team, sgn, mind, prm):
+    """GRF's dribble force field (``AI_GetBestDribbleMovement``, ``AI_GetForceFieldMovement``)
+    on the carrier ``o``: his desired movement (m/s), the weighted mean of unit vectors
+    times GRF's ``sprintVelocity`` (8 m/s).
 
-    ``F = GOAL_PULL * unit(goal - me) + sum_k REPEL * unit(me - opp_k) * max(0, 1 - d_k / REPEL_RANGE)``
-    over the opponents not behind him (towards his own goal), each at his position
-    ``REPEL_LEAD`` s ahead, plus a push
-    of up to ``REPEL`` away from a touchline or goal line closer than ``LINE_RANGE``.
+    Evaluated at his position ``DRIBBLE_LOOKAHEAD`` (0.25 s) ahead. Spots and weights:
+    each of his ``DRIBBLE_OPPONENTS`` (5) nearest opponents, at his position 0.25 s
+    ahead, repels with ``2 * clamp(1 - d / 10, 0, 1)``; the nearer touchline and the
+    nearer goal line, each a spot 5 m beyond the line level with him, repel with
+    ``4 * clamp(1 - d / 20, 0, 1) ** 0.7``; the opponents' goal, at
+    ``y_me * 0.5 * 0.5 (1 - (|x_me| / L)^2)`` on its line, attracts with the constant
+    weight ``0.7 + 0.025 + 0.05 * mind-set``. The result is ``sum w_k u_k / sum w_k * 8``:
+    a carrier with nobody near runs at 8 m/s straight on, and only opposing forces that
+    nearly cancel slow him (``SPEED_PER_FORCE |F|`` picks the speed level).
     """
-    ox, oy = pos[b, o, 0], pos[b, o, 1]
-    gx = sgn * prm[_HL]
-    ux, uy, _ = _unit(gx - ox, -oy)
-    fx, fy = GOAL_PULL * ux, GOAL_PULL * uy
-    for q in range(pos.shape[1]):
-        if team[q] == team[o]:
-            continue
-        qx = pos[b, q, 0] + vel[b, q, 0] * REPEL_LEAD
-        qy = pos[b, q, 1] + vel[b, q, 1] * REPEL_LEAD
+    L, W = prm[_HL], prm[_HW]
+    ox = pos[b, o, 0] + vel[b, o, 0] * DRIBBLE_LOOKAHEAD
+    oy = pos[b, o, 1] + vel[b, o, 1] * DRIBBLE_LOOKAHEAD
+    cx, cy = pos[b, o, 0], pos[b, o, 1]
+    fx, fy, wsum = 0.0, 0.0, 0.0
+    # The nearest opponents (by distance to his position now), each at 0.25 s ahead.
+    P = pos.shape[1]
+    taken = np.zeros(P, dtype=np.bool_)
+    for _ in range(DRIBBLE_OPPONENTS):
+        dq, q = np.inf, -1
+        for k in range(P):
+            if team[k] != team[o] and not taken[k]:
+                d = np.sqrt((pos[b, k, 0] - cx) ** 2 + (pos[b, k, 1] - cy) ** 2)
+                if d < dq:
+                    dq, q = d, k
+        if q < 0:
+            break
+        taken[q] = True
+        qx = pos[b, q, 0] + vel[b, q, 0] * DRIBBLE_LOOKAHEAD
+        qy = pos[b, q, 1] + vel[b, q, 1] * DRIBBLE_LOOKAHEAD
         rx, ry, d = _unit(ox - qx, oy - qy)
-        if rx * ux + ry * uy > 0.0:
-            continue            # an opponent behind pushes nobody forward: no repulsion
-        w = REPEL * max(0.0, 1.0 - d / REPEL_RANGE)
+        w = DRIBBLE_REPEL * min(max(1.0 - d / DRIBBLE_REPEL_SCALE, 0.0), 1.0)
         fx += w * rx
         fy += w * ry
-    dy_top, dy_bot = prm[_HW] - oy, oy + prm[_HW]
-    if dy_top < LINE_RANGE:
-        fy -= REPEL * (1.0 - dy_top / LINE_RANGE)
-    if dy_bot < LINE_RANGE:
-        fy += REPEL * (1.0 - dy_bot / LINE_RANGE)
-    dx_own = ox * (-sgn) + prm[_HL]     # distance to the own goal line
-    if dx_own < LINE_RANGE:
-        fx += sgn * REPEL * (1.0 - dx_own / LINE_RANGE)
-    return fx, fy
+        wsum += w
+    # The touchline and the goal line on his side, each a repeller 5 m beyond the line.
+    ly = (W + DRIBBLE_LINE_OFFSET) * (1.0 if cy >= 0.0 else -1.0)
+    rx, ry, d = _unit(0.0, oy - ly)
+    w = DRIBBLE_LINE_REPEL * min(max(1.0 - d / DRIBBLE_LINE_SCALE, 0.0), 1.0) ** DRIBBLE_LINE_EXP
+    fx += w * rx
+    fy += w * ry
+    wsum += w
+    lx = (L + DRIBBLE_LINE_OFFSET) * (1.0 if cx >= 0.0 else -1.0)
+    rx, ry, d = _unit(ox - lx, 0.0)
+    w = DRIBBLE_LINE_REPEL * min(max(1.0 - d / DRIBBLE_LINE_SCALE, 0.0), 1.0) ** DRIBBLE_LINE_EXP
+    fx += w * rx
+    fy += w * ry
+    wsum += w
+    # The opponents' goal, drawn towards the centre near the goal line.
+    near_line = min(abs(cx) / L, 1.0)
+    gy = cy * (1.0 - DRIBBLE_CENTER_MAGNET) * 0.5 * (1.0 - near_line * near_line)
+    ux, uy, d = _unit(sgn * L - ox, gy - oy)
+    w = DRIBBLE_GOAL_PULL + DRIBBLE_MIND_PULL * mind
+    damp = min(d, 1.0)                        # attractorDampingDistance 1 m
+    fx += w * ux * damp
+    fy += w * uy * damp
+    wsum += w
+    return fx / wsum * GRF_SPRINT_VELOCITY, fy / wsum * GRF_SPRINT_VELOCITY
 
 
 @jit
@@ -355,7 +398,7 @@ def _owner_play(b, o, pos, vel, ball_pos, team, role, sign, prm):
         ux, uy, cd = _unit(own_gx + osgn * CLEAR_DIST - bx, (15.0 if by >= 0.0 else -15.0) - by)
         v = min(np.sqrt(cd / (prm[_LOFTK] * prm[_DT])), prm[_MAXKICK])
         return KIND_KICK, ux * v, uy * v, True, False
-    fx, fy = _dribble_force(b, o, pos, vel, team, osgn, prm)
+    fx, fy = _dribble_force(b, o, pos, vel, team, osgn, mind, prm)
     ux, uy, fn = _unit(fx, fy)
     speed = SPEED_PER_FORCE * fn
     if speed < IDLE_DRIBBLE_SWITCH:
@@ -430,11 +473,13 @@ def _nearest_mate_dist(b, k, pos, vel, team, x, y):
 
 
 @jit
-def _keeper_come_out(b, k, o, pos, vel, ball_pos, team, gx, prm):
+def _keeper_come_out(b, k, o, pos, vel, ball_pos, ball_vel, team, gx, prm):
     """GRF's come-out rule of keeper ``k`` against the carrier ``o`` (``GoalieDefaultStrategy``).
 
-    Returns ``(on, tx, ty)``. Only while the ball is in the keeper's own half. The
-    carrier is taken 0.32 s ahead and mixed with the ball, ``C = 0.4 carrier + 0.6
+    Returns ``(on, tx, ty, walk)``. The ball is GRF's prediction ``0.6 + 0.2 t`` s ahead
+    (``t`` the keeper's time to it at 8 m/s) along its rolling path; only while that
+    ball is in the keeper's own half. The carrier is taken 0.32 s ahead and mixed with
+    the ball, ``C = 0.4 carrier + 0.6
     ball``; his *shooting point* lies on ``C -> goal`` at ``20 clamp(d / 40, 0, 1)`` m
     from goal (``d = |C - goal|``), ``d_thr`` short of ``C``. The keeper comes out when
     his nearest teammate (0.24 s ahead) is farther than ``d_thr + 1`` from that
@@ -449,17 +494,25 @@ def _keeper_come_out(b, k, o, pos, vel, ball_pos, team, gx, prm):
     GRF's 1 v 1, ``benchmarks/calibration.md``, show its attacking keeper meeting
     the centre-back 15-40 m out). Simplification: GRF's goal end of the line lies
     0.7 m in front of the goal line on the bisector; here it is the goal centre.
+    ``walk``: he sprints out, but walks (GRF's ``walkVelocity``) when the target is
+    nearer the goal than he is and he is within ``KEEPER_WALK_LINE`` of the line on its
+    goal side: a carrier running at him closes in instead of being shadowed.
     """
-    bx, by = ball_pos[b, 0], ball_pos[b, 1]
+    # GRF's ball: Predict(600 + 0.2 * time to ball ms), the rolling path under ball_decay.
+    bx, by, bvx, bvy = ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1]
+    t_ball = _dist(pos, b, k, bx, by) / GRF_SPRINT_VELOCITY
+    n = (BALL_LEAD + BALL_LEAD_PER_TIME * t_ball) / prm[_DT]
+    roll = prm[_DT] * (1.0 - prm[_BDEC] ** n) / (1.0 - prm[_BDEC])
+    bx, by = bx + bvx * roll, by + bvy * roll
     if bx * gx <= 0.0:
-        return False, 0.0, 0.0
+        return False, 0.0, 0.0, False
     ox = pos[b, o, 0] + vel[b, o, 0] * CARRIER_LEAD
     oy = pos[b, o, 1] + vel[b, o, 1] * CARRIER_LEAD
     cx, cy = 0.4 * ox + 0.6 * bx, 0.4 * oy + 0.6 * by
     ux, uy, d = _unit(gx - cx, -cy)
     d_thr = d - 20.0 * min(d / 40.0, 1.0)
     if _nearest_mate_dist(b, k, pos, vel, team, cx + ux * d_thr, cy + uy * d_thr) <= d_thr + 1.0:
-        return False, 0.0, 0.0
+        return False, 0.0, 0.0, False
     hd, h = np.inf, -1
     for q in range(pos.shape[1]):
         if team[q] != team[k] and q != o:
@@ -478,7 +531,14 @@ def _keeper_come_out(b, k, o, pos, vel, ball_pos, team, gx, prm):
         ratio = 0.7 * (1.0 - _normalized_clamp(h_thr / (d_thr + 1e-4), 1.0, 1.5))
         bias = min(max(1.0 - second * ratio, 0.0), 1.0)
     off = min(max(bias * max(d - 0.5, 0.0), 0.7), prm[_HL])
-    return True, gx - ux * off, -uy * off
+    tx, ty = gx - ux * off, -uy * off
+    # Going back towards goal on the line, he walks ("go slower to allow for proper body
+    # direction"): target nearer goal than he is, within 1 m of the line, goal side of C.
+    kx, ky = pos[b, k, 0], pos[b, k, 1]
+    along = (kx - cx) * ux + (ky - cy) * uy
+    across = abs((kx - cx) * uy - (ky - cy) * ux)
+    walk = (off < np.sqrt((kx - gx) ** 2 + ky * ky) and across < KEEPER_WALK_LINE and along > 0.0)
+    return True, tx, ty, walk
 
 
 @jit
@@ -520,6 +580,9 @@ def _bot_kernel(players, cols, keeper_strategy, ai, pos, vel, ball_pos, ball_vel
             # Default positions.
             if r == GOALKEEPER:
                 tx, ty = gk._strategy_target(bx, by, sgn, keeper_strategy, 0.0, prm)
+                if ai == AI_GRF and bx * gx < 0.0:
+                    # GRF's base position with the ball in the other half: 10 m out.
+                    tx, ty = gx + sgn * KEEPER_LINE_DISTANCE, 0.0
             elif r == DEFENDER:
                 dist = np.sqrt((bx - gx) ** 2 + by * by)
                 depth = min(min(max(0.45 * dist, 6.0), 30.0), max(dist - 3.0, 2.0))
@@ -574,9 +637,12 @@ def _bot_kernel(players, cols, keeper_strategy, ai, pos, vel, ball_pos, ball_vel
                     duel = physics._duel_likeliness(pos, b, p, o, bx, by)
                     tackle = SLIDE_MIN <= d_ball <= SLIDE_MAX and duel >= SLIDE_DUEL
             if ai == AI_GRF and r == GOALKEEPER and owned and owner_team != t:
-                out, ox, oy = _keeper_come_out(b, p, o, pos, vel, ball_pos, team, gx, prm)
+                out, ox, oy, walk = _keeper_come_out(b, p, o, pos, vel, ball_pos, ball_vel, team, gx, prm)
                 if out:
-                    tx, ty, sprint = ox, oy, True
+                    tx, ty, sprint = ox, oy, not walk
+                # The keeper queues GRF's sliding command too (ElizaController, GK branch).
+                duel = physics._duel_likeliness(pos, b, p, o, bx, by)
+                tackle = SLIDE_MIN <= d_ball <= SLIDE_MAX and duel >= SLIDE_DUEL
             if r == GOALKEEPER and not owned:
                 qx, qy, on = gk._shot_block(bx, by, bvx, bvy, True, px, py, sgn, 1.0, prm)
                 if on:

@@ -137,13 +137,15 @@ def test_defend_point_is_equidistant_on_the_goal_line():
     assert (tx, ty) == pytest.approx((100 / 12 + 0.8 + 0.28, 0.0))
 
 
-def _come_out(positions, teams, roles, ball):
+def _come_out(positions, teams, roles, ball, ball_vel=(0.0, 0.0), walk=False):
     P = len(positions)
     pos = np.array([positions], dtype=float)
     vel = np.zeros((1, P, 2))
     prm = soccer2d.skills._arrays(world([(0, 0)] * P, teams, roles)[1]).prm
-    return bots._keeper_come_out(0, 1, 0, pos, vel, np.array([ball], dtype=float),
-                                 np.array(teams), 52.5, prm)
+    on, tx, ty, w = bots._keeper_come_out(0, 1, 0, pos, vel, np.array([ball], dtype=float),
+                                          np.array([ball_vel], dtype=float), np.array(teams),
+                                          52.5, prm)
+    return (on, tx, ty, w) if walk else (on, tx, ty)
 
 
 def test_keeper_comes_out_at_a_lone_carrier_in_his_half():
@@ -177,6 +179,33 @@ def test_keeper_comes_out_less_with_a_second_attacker_near_goal():
     on, tx, ty = _come_out([(38.0, 0.0), (51.5, 0.0), (0.0, 20.0), (42.5, 0.0)], [0, 1, 1, 0],
                            roles, (38.5, 0.0))
     assert on and (tx, ty) == pytest.approx((52.5 - 0.3 * 13.7, 0.0))
+
+
+def test_keeper_reads_the_ball_600_ms_ahead_and_walks_back_on_the_line():
+    roles = [MIDFIELDER, GOALKEEPER, DEFENDER]
+    # The ball at (-2, 0) rolling at (10, 0): the keeper (51.5, 0) is 53.5 m from it, t = 53.5 / 8
+    # = 6.6875 s, lead 0.6 + 0.2 t = 1.9375 s = 19.375 steps; rolled
+    # 0.1 (1 - 0.95^19.375) / 0.05 = 1.2606 s of its speed: predicted at (10.606, 0), in his half,
+    # so he comes out although the ball itself is not there yet.
+    on, tx, ty = _come_out([(-2.5, 0.0), (51.5, 0.0), (0.0, 20.0)], [0, 1, 1], roles, (-2.0, 0.0),
+                           ball_vel=(10.0, 0.0))
+    lead = 0.1 * (1.0 - 0.95 ** ((0.6 + 0.2 * 53.5 / 8.0) / 0.1)) / 0.05
+    c = 0.4 * -2.5 + 0.6 * (-2.0 + 10.0 * lead)        # the carrier stands still
+    assert on and (tx, ty) == pytest.approx((c + 0.5, 0.0))
+    # the same ball at rest: still in the other half, he stays
+    on, _, _ = _come_out([(-2.5, 0.0), (51.5, 0.0), (0.0, 20.0)], [0, 1, 1], roles, (-2.0, 0.0))
+    assert not on
+    # target (38.8, 0) as in the first test (C = 38.3): from his line he sprints out ...
+    def walks(keeper):
+        on, tx, _, walk = _come_out([(38.0, 0.0), keeper, (0.0, 20.0)], [0, 1, 1], roles,
+                                    (38.5, 0.0), walk=True)
+        assert on and tx == pytest.approx(38.8)
+        return walk
+    assert not walks((51.5, 0.0))
+    # ... and walks back to it when he is past it, within 1 m of the line, goal side of C
+    assert walks((38.6, 0.3))
+    assert not walks((38.6, 1.5))          # 1.5 m off the line
+    assert not walks((37.0, 0.3))          # in front of C
 
 
 def _collects(vel_player, vel_ball, **phys):
@@ -360,3 +389,88 @@ def test_the_shot_buffer_is_grf_controls_only():
     c = grf_controls(s, geo, np.array([0]), np.array([[SHOT]]))
     assert c.kick[0, 0] and np.hypot(*c.kick_vel[0, 0]) == pytest.approx(30.0)
     assert s.shot_hold[0, 0] == 0
+
+
+def _field(positions, teams, roles, vel=None, carrier=0):
+    P = len(positions)
+    pos = np.array([positions], dtype=float)
+    v = np.zeros((1, P, 2)) if vel is None else np.array([vel], dtype=float)
+    s, geo = world(positions, teams, roles)
+    prm = soccer2d.skills._arrays(geo).prm
+    sgn = 1.0 if teams[carrier] == 0 else -1.0
+    return bots._dribble_force(0, carrier, pos, v, np.array(teams), sgn,
+                               bots._mindset(roles[carrier]), prm), geo
+
+
+def test_dribble_field_is_grfs_weighted_mean_of_unit_vectors():
+    # A lone midfielder at the centre spot: only the goal attracts (the lines are more than
+    # 20 m away): the weighted mean is the unit vector to goal, times 8 m/s.
+    (fx, fy), _ = _field([(0.0, 0.0), (0.0, 30.0)], [0, 0], [MIDFIELDER, MIDFIELDER])
+    assert (fx, fy) == pytest.approx((8.0, 0.0))
+    # An opponent 5 m straight ahead: repulsion 2 (1 - 5/10) = 1 against the pull
+    # 0.725 + 0.05 * 0.5 = 0.75; F = (0.75 - 1) / (0.75 + 1) * 8 = -1.142857 (he backs off).
+    (fx, fy), _ = _field([(0.0, 0.0), (5.0, 0.0)], [0, 1], [MIDFIELDER, DEFENDER])
+    assert (fx, fy) == pytest.approx((-8.0 * 0.25 / 1.75, 0.0))
+    # The opponent's position is taken 0.25 s ahead: running at him at 8 m/s from 7 m, he is
+    # seen 5 m away, as above (the carrier's own look-ahead is at rest here).
+    (fx, _), _ = _field([(0.0, 0.0), (7.0, 0.0)], [0, 1], [MIDFIELDER, DEFENDER],
+                        vel=[(0.0, 0.0), (-8.0, 0.0)])
+    assert fx == pytest.approx(-8.0 * 0.25 / 1.75)
+    # A touchline 4 m away (y = 30 on a 68 m wide pitch): its spot 5 m beyond, 9 m off,
+    # repels with 4 (1 - 9/20)^0.7; the goal pull is drawn towards the centre line of
+    # the goal (y * 0.25 at the halfway line).
+    (fx, fy), geo = _field([(0.0, 30.0), (0.0, -30.0)], [0, 0], [MIDFIELDER, MIDFIELDER])
+    L = geo.pitch.half_length
+    w_line = 4.0 * (1.0 - 9.0 / 20.0) ** 0.7
+    gx, gy = L, 30.0 * 0.25
+    d = np.hypot(gx, gy - 30.0)
+    ux, uy = gx / d, (gy - 30.0) / d
+    assert (fx, fy) == pytest.approx(((0.75 * ux) / (0.75 + w_line) * 8.0,
+                                      (0.75 * uy - w_line) / (0.75 + w_line) * 8.0))
+
+
+def test_dribble_field_never_exceeds_sprint_speed():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        positions = [tuple(rng.uniform([-52, -33], [52, 33])) for _ in range(7)]
+        teams = [0, 0, 0, 1, 1, 1, 1]
+        roles = [MIDFIELDER, DEFENDER, MIDFIELDER, DEFENDER, DEFENDER, MIDFIELDER, GOALKEEPER]
+        vel = rng.normal(0.0, 4.0, size=(7, 2))
+        (fx, fy), _ = _field(positions, teams, roles, vel=vel)
+        assert np.hypot(fx, fy) <= 8.0 + 1e-9
+
+
+def _keeper_settles(ai):
+    """Where the defending keeper settles while an attacker holds the ball still at (-19.5, 0)."""
+    s, geo = world([(-20.0, 0.0), (51.5, 0.0), (30.0, 0.0)], [0, 1, 1],
+                   [MIDFIELDER, GOALKEEPER, DEFENDER])
+    s.ball_pos[0] = [-19.5, 0.0]
+    s.ball_owner[0] = 0
+    s.last_touch[0] = 0
+    for _ in range(80):
+        c = Controls.idle(1, 3)
+        k = bots.bot_controls(s, geo, np.array([1]), ai=ai)
+        c.move[:, 1], c.sprint[:, 1] = k.move[:, 0], k.sprint[:, 0]
+        step(s, c, geo)
+    return s.pos[0, 1]
+
+
+def test_grf_keeper_waits_10_m_out_while_the_ball_is_in_the_other_half():
+    # GRF's GoalieDefaultStrategy: lineDistance 10 m in front of his goal line (52.5 - 10)
+    assert _keeper_settles("grf") == pytest.approx((42.5, 0.0), abs=0.05)
+    # the classic keeper keeps to his strategy's spot near the line
+    assert _keeper_settles("classic")[0] > 48.0
+
+
+def test_grf_keeper_slides_at_a_ball_1_m_away_on_his_side():
+    # carrier at (40, 0) running at goal, ball 1.2 m ahead at (41.2, 0), keeper at (42.2, 0):
+    # the ball is 1.0 m from him (0.7 .. 1.6) and on his side of the carrier (duel 1 >= 0.7)
+    def tackles(ai, ball_x):
+        s, geo = world([(40.0, 0.0), (42.2, 0.0), (0.0, 20.0)], [0, 1, 1],
+                       [MIDFIELDER, GOALKEEPER, DEFENDER])
+        s.ball_pos[0] = [ball_x, 0.0]
+        s.ball_owner[0] = 0
+        return bool(bots.bot_controls(s, geo, np.array([1]), ai=ai).tackle[0, 0])
+    assert tackles("grf", 41.2)
+    assert not tackles("grf", 41.9)         # 0.3 m: too close for a slide
+    assert not tackles("classic", 41.2)
