@@ -66,7 +66,9 @@ GRF rule set (``ai="grf"``, the academy drills' bots)
     else anyone within the hunt radius ``(10 + 10 (1 - mind-set)) * 0.72`` and
     among his team's two nearest presses to GRF's defend point
     (:func:`_defend_point`) and slides only at 0.7-1.6 m with duel likeliness
-    >= 0.7. A keeper waits ``KEEPER_LINE_DISTANCE`` (10 m) out while the ball is in
+    >= 0.7; a defender off the ball holds GRF's defensive line (:func:`_trap_depth`)
+    on the ball-goal line instead of the classic ``depth``. A keeper waits
+    ``KEEPER_LINE_DISTANCE`` (10 m) out while the ball is in
     the other half, comes out at a carrier in his half whom no teammate covers
     (:func:`_keeper_come_out`, reading the ball 0.6 s and more ahead, walking when he
     goes back along the line), and slides at 0.7-1.6 m with duel likeliness >= 0.7
@@ -114,6 +116,9 @@ DEFEND_BACK, DEFEND_LEAD = 0.8, 0.14
 SLIDE_MIN, SLIDE_MAX, SLIDE_DUEL = 0.7, 1.6, 0.7
 MARK_DIST, MARK_GAP = 10.0, 1.5
 CARRIER_LEAD, MATE_LEAD = 0.32, 0.24   # goalie_default.cpp: positions this far ahead (s)
+# teamAIcontroller.cpp Process: the defensive line (offside trap).
+TRAP_START, TRAP_FORCE, TRAP_OFFSET = 40.0, 6.0, 25.0
+TRAP_BALL_LEAD, TRAP_CARRIER_LEAD, TRAP_CAUTION = 0.7, 0.15, 4.0
 KEEPER_LINE_DISTANCE = 10.0             # goalie_default.cpp: lineDistance, ball in the other half
 BALL_LEAD, BALL_LEAD_PER_TIME = 0.6, 0.2     # goalie_default.cpp: Predict(600 + 0.2 t_ball ms)
 KEEPER_WALK_LINE = 1.0                 # goalie_default.cpp: walks back along the line within 1 m
@@ -461,6 +466,39 @@ def _normalized_clamp(v, lo, hi):
 
 
 @jit
+def _trap_depth(b, t, o, pos, vel, bx, by, bvx, bvy, team, side, prm):
+    """GRF's defensive line of team ``t`` (``TeamAIController::Process``, ``offsideTrapX``) as a
+    depth ``z = side * x`` (``side`` = +1 if his goal is at +x; z = L on his goal line).
+
+    The deepest of: ``L - 40`` (startDistance 30 + 20 * offensiveness 0.5); the ball's
+    depth plus ``25 (1 - NormalizedClamp(z_ball, L - 65, L - 6))`` (it falls back less as
+    the ball nears his goal); the ball's depth 0.7 s ahead; the opponents' man on the
+    ball (the owner, else the opponent nearest the ball) 0.15 s ahead plus 4 m. GRF's
+    fourth term (no more than 4 m in front of a teammate slacking behind the line) is
+    left out.
+    """
+    L = prm[_HL]
+    zb = side * bx
+    z = L - TRAP_START
+    bias = _normalized_clamp(zb, L - TRAP_START - TRAP_OFFSET, L - TRAP_FORCE)
+    z = max(z, zb + TRAP_OFFSET * (1.0 - bias))
+    n = TRAP_BALL_LEAD / prm[_DT]
+    roll = prm[_DT] * (1.0 - prm[_BDEC] ** n) / (1.0 - prm[_BDEC])
+    z = max(z, side * (bx + bvx * roll))
+    c = o
+    if c < 0 or team[c] == t:
+        dc = np.inf
+        for q in range(pos.shape[1]):
+            if team[q] != t:
+                d = np.sqrt((pos[b, q, 0] - bx) ** 2 + (pos[b, q, 1] - by) ** 2)
+                if d < dc:
+                    dc, c = d, q
+    if c >= 0 and team[c] != t:
+        z = max(z, side * (pos[b, c, 0] + vel[b, c, 0] * TRAP_CARRIER_LEAD) + TRAP_CAUTION)
+    return min(z, L)
+
+
+@jit
 def _nearest_mate_dist(b, k, pos, vel, team, x, y):
     """Distance from (x, y) to the nearest teammate of ``k`` (not ``k``), each at his position
     0.24 s ahead (GRF: ``GetPosition() + GetMovement() * 0.24``); inf without one."""
@@ -583,6 +621,13 @@ def _bot_kernel(players, cols, keeper_strategy, ai, pos, vel, ball_pos, ball_vel
                 if ai == AI_GRF and bx * gx < 0.0:
                     # GRF's base position with the ball in the other half: 10 m out.
                     tx, ty = gx + sgn * KEEPER_LINE_DISTANCE, 0.0
+            elif r == DEFENDER and ai == AI_GRF:
+                # GRF's defensive line (TeamAIController::Process, offsideTrapX) on the
+                # ball-goal line, shifted across by half his home y.
+                zx = _trap_depth(b, t, o, pos, vel, bx, by, bvx, bvy, team, -sgn, prm)
+                tx = -sgn * zx
+                k = (tx - gx) / (bx - gx) if abs(bx - gx) > 1e-9 else 0.0
+                ty = by * min(max(k, 0.0), 1.0) + 0.5 * home[p, 1]
             elif r == DEFENDER:
                 dist = np.sqrt((bx - gx) ** 2 + by * by)
                 depth = min(min(max(0.45 * dist, 6.0), 30.0), max(dist - 3.0, 2.0))

@@ -474,3 +474,33 @@ def test_grf_keeper_slides_at_a_ball_1_m_away_on_his_side():
     assert tackles("grf", 41.2)
     assert not tackles("grf", 41.9)         # 0.3 m: too close for a slide
     assert not tackles("classic", 41.2)
+
+
+def _trap(ball, ball_vel=(0.0, 0.0), carrier=None, carrier_vel=(0.0, 0.0)):
+    """Team 1's line (goal at +x); team 0's player owns the ball when ``carrier`` is given."""
+    positions = [carrier or (-40.0, 30.0), (51.5, 0.0), (27.5, 0.0)]
+    s, geo = world(positions, [0, 1, 1], [MIDFIELDER, GOALKEEPER, DEFENDER])
+    s.vel[0, 0] = carrier_vel
+    prm = soccer2d.skills._arrays(geo).prm
+    o = 0 if carrier is not None else -1
+    return bots._trap_depth(0, 1, o, s.pos, s.vel, ball[0], ball[1], ball_vel[0], ball_vel[1],
+                            geo.team, 1.0, prm)
+
+
+def test_grf_defensive_line_falls_back_with_the_ball():
+    # Ball at rest at the centre spot, the nearest opponent far away: NormalizedClamp(0, -12.5,
+    # 46.5) = 12.5 / 59; line 0 + 25 (1 - 12.5 / 59) = 19.70 m up (L - 40 = 12.5 is shallower)
+    assert _trap((0.0, 0.0)) == pytest.approx(25.0 * (1.0 - 12.5 / 59.0))
+    # the ball 30 m up, at his end: NormalizedClamp(30, ..) = 42.5 / 59: 30 + 25 * 16.5 / 59
+    assert _trap((30.0, 0.0)) == pytest.approx(30.0 + 25.0 * 16.5 / 59.0)
+    # far in the other half: the line stays at L - 40 = 12.5
+    assert _trap((-40.0, 0.0)) == pytest.approx(12.5)
+    # the ball 0.7 s ahead (7 steps of rolling, 0.1 (1 - 0.95^7) / 0.05 s of its speed) when
+    # that is deeper: from (44, 0) at 10 m/s, 44 + 6.034 = 50.03 against 44 + 25 * 2.5 / 59
+    roll = 0.1 * (1.0 - 0.95 ** 7) / 0.05
+    assert _trap((44.0, 0.0), ball_vel=(10.0, 0.0)) == pytest.approx(44.0 + 10.0 * roll)
+    # the man on the ball 0.15 s ahead plus 4 m: at (40, 0) running at 8 m/s, 45.2 against the
+    # ball's 40.5 + 25 * 6 / 59 = 43.04
+    assert _trap((40.5, 0.0), carrier=(40.0, 0.0), carrier_vel=(8.0, 0.0)) == pytest.approx(45.2)
+    # never behind his goal line
+    assert _trap((52.0, 0.0), ball_vel=(20.0, 0.0)) == pytest.approx(52.5)
