@@ -109,8 +109,8 @@ _TABULAR = {"learners": ["q"], "alpha": 0.3, "gamma": 0.993, "initial_value": -1
             "smooth": 3, "tail": 0.2, "tol": 0.1, "threshold": 0.5, "partial": True,
             "drills": list(DRILLS), "modes": list(MODES), "drill_modes": {"academy_1_vs_1": ["concurrent"]}}
 #: The layered option team (``layered``): 2 rounds of 3M frames from the bots, evaluated with
-#: the bots on 1000 episodes; on the GRF-modelled 3 v 1, 4 rounds of 2M (its bots barely
-#: score, so the first improvements are rarer and later rounds build on them).
+#: the bots on 1000 episodes; on the GRF-modelled 3 v 1, 4 rounds of 2M (its bots score
+#: less, so the first improvements are rarer and later rounds build on them).
 _LAYERED = {"world": "classic", "drills": list(DRILLS), "seeds": 10, "rounds": 2, "frames": 3_000_000,
             "n_envs": 512, "decision_steps": 8, "explore": 0.2, "z": 3.0, "min_count": 50,
             "eval_episodes": 1000}
