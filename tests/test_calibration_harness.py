@@ -67,6 +67,6 @@ def test_every_episode_is_credited_to_its_own_env(drill, rules):
     assert stats["n"] == episodes
     assert stats["goal_for"] == pytest.approx((outcome == 1).mean(), abs=1e-4)  # rounded to 4
     assert stats["goal_against"] == pytest.approx((outcome == -1).mean(), abs=1e-4)
-    assert stats["mean_len"] == pytest.approx(length.mean(), abs=0.05)
+    assert stats["mean_len"] == round(float(length.mean()), 1)     # the harness rounds to 0.1
     if drill == "2_vs_1":
         assert (outcome == -1).any(), "the case must contain goals against to test anything"
