@@ -683,8 +683,8 @@ def run_sweep(fn: Callable[[dict, int], dict], runs: Sequence[Run],
     from tqdm.auto import tqdm
 
     names = ", ".join(dict.fromkeys(run.experiment for run in runs))
-    parent = {"git_commit": git_commit()["commit"], "git_dirty": git_commit()["dirty"],
-              "git_diff": git_commit()["diff"]}
+    g = git_commit()
+    parent = {"git_commit": g["commit"], "git_dirty": g["dirty"], "git_diff": g["diff"]}
     held: set[int] = set()
     pending = list(todo)
     told_waiting = False

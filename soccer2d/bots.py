@@ -189,6 +189,13 @@ def _mindset(r):
 
 
 @jit
+def _line_weight(d):
+    """The weight of a line's repeller ``d`` m away in GRF's dribble field:
+    ``4 clamp(1 - d / 20) ^ 0.7``."""
+    return DRIBBLE_LINE_REPEL * min(max(1.0 - d / DRIBBLE_LINE_SCALE, 0.0), 1.0) ** DRIBBLE_LINE_EXP
+
+
+@jit
 def _dribble_force(b, o, pos, vel, team, sgn, mind, prm):
     """GRF's dribble force field (``AI_GetBestDribbleMovement``, ``AI_GetForceFieldMovement``)
     on the carrier ``o``: his desired movement (m/s), the weighted mean of unit vectors
@@ -209,19 +216,20 @@ def _dribble_force(b, o, pos, vel, team, sgn, mind, prm):
     oy = pos[b, o, 1] + vel[b, o, 1] * DRIBBLE_LOOKAHEAD
     cx, cy = pos[b, o, 0], pos[b, o, 1]
     fx, fy, wsum = 0.0, 0.0, 0.0
-    # The nearest opponents (by distance to his position now), each at 0.25 s ahead.
-    P = pos.shape[1]
-    taken = np.zeros(P, dtype=np.bool_)
+    # The nearest opponents (by distance to his position now, ties by index), each 0.25 s
+    # ahead: rank k is the nearest after rank k - 1 in that order.
+    last_d, last_q = -1.0, -1
     for _ in range(DRIBBLE_OPPONENTS):
         dq, q = np.inf, -1
-        for k in range(P):
-            if team[k] != team[o] and not taken[k]:
-                d = np.sqrt((pos[b, k, 0] - cx) ** 2 + (pos[b, k, 1] - cy) ** 2)
-                if d < dq:
-                    dq, q = d, k
+        for k in range(pos.shape[1]):
+            if team[k] == team[o]:
+                continue
+            d = np.sqrt((pos[b, k, 0] - cx) ** 2 + (pos[b, k, 1] - cy) ** 2)
+            if (d > last_d or (d == last_d and k > last_q)) and d < dq:
+                dq, q = d, k
         if q < 0:
             break
-        taken[q] = True
+        last_d, last_q = dq, q
         qx = pos[b, q, 0] + vel[b, q, 0] * DRIBBLE_LOOKAHEAD
         qy = pos[b, q, 1] + vel[b, q, 1] * DRIBBLE_LOOKAHEAD
         rx, ry, d = _unit(ox - qx, oy - qy)
@@ -232,16 +240,12 @@ def _dribble_force(b, o, pos, vel, team, sgn, mind, prm):
     # The touchline and the goal line on his side, each a repeller 5 m beyond the line.
     ly = (W + DRIBBLE_LINE_OFFSET) * (1.0 if cy >= 0.0 else -1.0)
     rx, ry, d = _unit(0.0, oy - ly)
-    w = DRIBBLE_LINE_REPEL * min(max(1.0 - d / DRIBBLE_LINE_SCALE, 0.0), 1.0) ** DRIBBLE_LINE_EXP
-    fx += w * rx
-    fy += w * ry
-    wsum += w
+    w = _line_weight(d)
+    fx, fy, wsum = fx + w * rx, fy + w * ry, wsum + w
     lx = (L + DRIBBLE_LINE_OFFSET) * (1.0 if cx >= 0.0 else -1.0)
     rx, ry, d = _unit(ox - lx, 0.0)
-    w = DRIBBLE_LINE_REPEL * min(max(1.0 - d / DRIBBLE_LINE_SCALE, 0.0), 1.0) ** DRIBBLE_LINE_EXP
-    fx += w * rx
-    fy += w * ry
-    wsum += w
+    w = _line_weight(d)
+    fx, fy, wsum = fx + w * rx, fy + w * ry, wsum + w
     # The opponents' goal, drawn towards the centre near the goal line.
     near_line = min(abs(cx) / L, 1.0)
     gy = cy * (1.0 - DRIBBLE_CENTER_MAGNET) * 0.5 * (1.0 - near_line * near_line)
@@ -466,6 +470,23 @@ def _normalized_clamp(v, lo, hi):
 
 
 @jit
+def _rolled(seconds, prm):
+    """Seconds of its current speed a rolling ball covers in ``seconds`` under ``ball_decay``:
+    ``dt (1 - d^n) / (1 - d)``, ``n = seconds / dt`` (GRF's ``Ball::Predict`` of a free roll)."""
+    d = prm[_BDEC]
+    return prm[_DT] * (1.0 - d ** (seconds / prm[_DT])) / (1.0 - d)
+
+
+@jit
+def _slides(b, p, o, d_ball, pos, bx, by):
+    """GRF's ``_SlidingCommand`` for ``p`` against the carrier ``o``: the ball 0.7-1.6 m away
+    and duel likeliness >= 0.7."""
+    if not SLIDE_MIN <= d_ball <= SLIDE_MAX:
+        return False
+    return physics._duel_likeliness(pos, b, p, o, bx, by) >= SLIDE_DUEL
+
+
+@jit
 def _trap_depth(b, t, o, pos, vel, bx, by, bvx, bvy, team, side, prm):
     """GRF's defensive line of team ``t`` (``TeamAIController::Process``, ``offsideTrapX``) as a
     depth ``z = side * x`` (``side`` = +1 if his goal is at +x; z = L on his goal line).
@@ -482,9 +503,7 @@ def _trap_depth(b, t, o, pos, vel, bx, by, bvx, bvy, team, side, prm):
     z = L - TRAP_START
     bias = _normalized_clamp(zb, L - TRAP_START - TRAP_OFFSET, L - TRAP_FORCE)
     z = max(z, zb + TRAP_OFFSET * (1.0 - bias))
-    n = TRAP_BALL_LEAD / prm[_DT]
-    roll = prm[_DT] * (1.0 - prm[_BDEC] ** n) / (1.0 - prm[_BDEC])
-    z = max(z, side * (bx + bvx * roll))
+    z = max(z, side * (bx + bvx * _rolled(TRAP_BALL_LEAD, prm)))
     c = o
     if c < 0 or team[c] == t:
         dc = np.inf
@@ -539,8 +558,7 @@ def _keeper_come_out(b, k, o, pos, vel, ball_pos, ball_vel, team, gx, prm):
     # GRF's ball: Predict(600 + 0.2 * time to ball ms), the rolling path under ball_decay.
     bx, by, bvx, bvy = ball_pos[b, 0], ball_pos[b, 1], ball_vel[b, 0], ball_vel[b, 1]
     t_ball = _dist(pos, b, k, bx, by) / GRF_SPRINT_VELOCITY
-    n = (BALL_LEAD + BALL_LEAD_PER_TIME * t_ball) / prm[_DT]
-    roll = prm[_DT] * (1.0 - prm[_BDEC] ** n) / (1.0 - prm[_BDEC])
+    roll = _rolled(BALL_LEAD + BALL_LEAD_PER_TIME * t_ball, prm)
     bx, by = bx + bvx * roll, by + bvy * roll
     if bx * gx <= 0.0:
         return False, 0.0, 0.0, False
@@ -679,15 +697,14 @@ def _bot_kernel(players, cols, keeper_strategy, ai, pos, vel, ball_pos, ball_vel
                 elif closer < 2 and d_c <= (10.0 + 10.0 * (1.0 - _mindset(r))) * HUNT_FACTOR:
                     tx, ty = _defend_point(px, py, cx, cy, vel[b, o, 0], vel[b, o, 1], gx)
                     sprint = SPEED_PER_FORCE * _dist(pos, b, p, tx, ty) >= WALK_SPRINT_SWITCH
-                    duel = physics._duel_likeliness(pos, b, p, o, bx, by)
-                    tackle = SLIDE_MIN <= d_ball <= SLIDE_MAX and duel >= SLIDE_DUEL
+                    tackle = _slides(b, p, o, d_ball, pos, bx, by)
             if ai == AI_GRF and r == GOALKEEPER and owned and owner_team != t:
-                out, ox, oy, walk = _keeper_come_out(b, p, o, pos, vel, ball_pos, ball_vel, team, gx, prm)
+                out, ox, oy, walk = _keeper_come_out(b, p, o, pos, vel, ball_pos, ball_vel, team,
+                                                     gx, prm)
                 if out:
                     tx, ty, sprint = ox, oy, not walk
                 # The keeper queues GRF's sliding command too (ElizaController, GK branch).
-                duel = physics._duel_likeliness(pos, b, p, o, bx, by)
-                tackle = SLIDE_MIN <= d_ball <= SLIDE_MAX and duel >= SLIDE_DUEL
+                tackle = _slides(b, p, o, d_ball, pos, bx, by)
             if r == GOALKEEPER and not owned:
                 qx, qy, on = gk._shot_block(bx, by, bvx, bvy, True, px, py, sgn, 1.0, prm)
                 if on:

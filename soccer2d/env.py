@@ -21,7 +21,6 @@ Seeding follows Gymnasium: ``reset(seed=s)`` gives env ``i`` the seed
 from __future__ import annotations
 
 import inspect
-from dataclasses import fields
 from typing import Any, Optional
 
 import numpy as np
@@ -34,7 +33,7 @@ from .actions import commands, grf
 from .actions.grf import _grf_kernel, _magnet_kernel
 from .bots import _bot_kernel
 from .config import make_config
-from .controls import Controls, as_index, validate_controls
+from .controls import FIELDS, Controls, as_index, validate_controls
 from .input_checks import check_num_envs, refuse_masked
 from .scenarios import SCENARIOS, Scenario, get_scenario, place
 from .state import WorldState
@@ -479,8 +478,8 @@ class VecEnv:
         self._bot_controls_into(self.state, self.geo, self.controlled, mine, np.arange(N),
                                 ai=self.scenario.bot_ai)
         b, n = np.nonzero(bot)
-        for f in fields(Controls):
-            getattr(full, f.name)[b, self.controlled[n]] = getattr(mine, f.name)[b, n]
+        for name in FIELDS:
+            getattr(full, name)[b, self.controlled[n]] = getattr(mine, name)[b, n]
 
     def _validate_skills(self, actions: np.ndarray) -> np.ndarray:
         shape = (self.num_envs, self.n_agents)
