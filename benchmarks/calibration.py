@@ -40,7 +40,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -79,8 +79,13 @@ def cell_stats(goal_for: int, goal_against: int, n: int, mean_len: float) -> dic
 
 
 # --- soccer2d ---------------------------------------------------------------------------------
-def run_soccer2d(drill: str, rules: str, policy: str, episodes: int, seed: int) -> dict[str, Any]:
-    """``episodes`` first episodes of as many envs of one batch, each env with its own stream."""
+def run_soccer2d(drill: str, rules: str, policy: str, episodes: int, seed: int,
+                 on_step: Optional[Callable[[Any, np.ndarray], None]] = None) -> dict[str, Any]:
+    """``episodes`` first episodes of as many envs of one batch, each env with its own stream.
+
+    ``on_step(env, finished)``, if given, is called before every step with the env and the
+    (B,) mask of envs whose first episode has ended (``calibration_trace.py`` uses it).
+    """
     import soccer2d
     n_att = N_ATTACKERS[drill]
     controlled = () if policy == "builtin" else None
@@ -96,6 +101,8 @@ def run_soccer2d(drill: str, rules: str, policy: str, episodes: int, seed: int) 
     start = time.perf_counter()
     steps = 0
     while not finished.all():
+        if on_step is not None:
+            on_step(env, finished)
         if policy == "builtin":
             actions = np.zeros((episodes, 0), dtype=np.int64)
         elif policy == "random":
@@ -179,6 +186,16 @@ def verdict(ours: dict[str, Any], grf: Optional[dict[str, Any]], rate_tol: float
     return {"diff": diff, "len_ratio": round(len_ratio, 3), "within": bool(ok)}
 
 
+def total_gap(cells: list[dict[str, Any]]) -> Optional[float]:
+    """One number for the whole table: the sum over the cells measured on both sides of
+    ``|Δ P(goal for)| + |Δ P(goal against)| + |mean length ratio - 1|`` (None without GRF)."""
+    judged = [c["verdict"] for c in cells if c["verdict"] is not None]
+    if not judged:
+        return None
+    return round(sum(abs(v["diff"]["goal_for"]) + abs(v["diff"]["goal_against"])
+                     + abs(v["len_ratio"] - 1.0) for v in judged), 3)
+
+
 def _fmt(c: dict[str, Any]) -> str:
     return (f"{c['goal_for']:.2f} / {c['goal_against']:.2f} / {c['neither']:.2f} / "
             f"{c['mean_len']:.0f}")
@@ -242,9 +259,14 @@ def main(argv: list[str]) -> int:
                     "verdict": verdict(ours, grf, a.rate_tol, a.len_tol)})
     judged = [c["verdict"]["within"] for c in out if c["verdict"] is not None]
     summary = {"cells": len(out), "with_grf": len(judged), "within": int(sum(judged)),
-               "rate_tol": a.rate_tol, "len_tol": a.len_tol, "episodes": a.episodes, "seed": a.seed}
+               "total_gap": total_gap(out), "rate_tol": a.rate_tol, "len_tol": a.len_tol,
+               "episodes": a.episodes, "seed": a.seed}
     with open(a.out, "w") as f:
         f.write(markdown(out, a.rate_tol, a.len_tol))
+        if judged:
+            f.write(f"\n{summary['within']} of {len(judged)} cells within tolerance; total gap "
+                    f"(sum of |Δ for| + |Δ against| + |length ratio − 1|): "
+                    f"{summary['total_gap']:.2f}.\n")
     print(json.dumps({"summary": summary, "cells": out}))
     return 0
 

@@ -26,10 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from paper_repro.coordination_trial import WORLDS  # noqa: E402
 from soccer2d.actions.grf import ACTION_NAMES  # noqa: E402
-from soccer2d.config import GRF_PHYSICS  # noqa: E402
-
-WORLDS = {"classic": {}, "grf": {"calibrated": True, **GRF_PHYSICS}}
 
 
 def parse(argv=None) -> argparse.Namespace:

@@ -126,3 +126,26 @@ def test_ppo_behaviour_reports_what_the_greedy_team_does(tmp_path):
     assert sum(rec["ball_owned_share"].values()) == pytest.approx(1.0, abs=0.01)
     assert set(rec["ball_owned_share"]) <= {"free", "CM", "CB", "GK", "AGK"}
     assert rec["attacker_actions"] and gif.stat().st_size > 0 and rec["gif"]["steps"] >= 1
+
+
+def test_calibration_trace_follows_the_counted_episode():
+    import calibration_trace
+    rec = calibration_trace.trace("1_vs_1", "academy", "scripted", env_index=2, episodes=8, every=3)
+    stats = __import__("calibration").run_soccer2d("1_vs_1", "academy", "scripted", 8, 0)
+    assert rec["roster"]["team"] == [0, 1, 1, 0]
+    assert [s["t"] for s in rec["steps"]] == list(range(0, rec["length"], 3))
+    assert 1 <= rec["length"] <= 400 and stats["n"] == 8
+    assert all(len(s["pos"]) == 4 and s["owner"] in (-1, 0, 1, 2, 3) for s in rec["steps"])
+    with pytest.raises(ValueError, match="env_index"):
+        calibration_trace.trace("1_vs_1", "academy", "scripted", env_index=8, episodes=8)
+
+
+def test_drill_baselines_prints_bots_and_random_on_the_same_episodes():
+    proc = _run([str(BENCH / "drill_baselines.py"), "--world", "grf", "--episodes", "20",
+                 "--drills", "academy_1_vs_1"])
+    assert proc.returncode == 0, proc.stderr
+    rec = _last_json(proc.stdout)["drills"]["academy_1_vs_1"]
+    for base in ("bots", "random"):
+        r = rec[base]
+        assert r["goal_for"] + r["goal_against"] <= 1.0
+        assert r["mean"] == pytest.approx(r["goal_for"] - r["goal_against"], abs=1e-3)

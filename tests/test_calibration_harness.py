@@ -70,3 +70,13 @@ def test_every_episode_is_credited_to_its_own_env(drill, rules):
     assert stats["mean_len"] == round(float(length.mean()), 1)     # the harness rounds to 0.1
     if drill == "2_vs_1":
         assert (outcome == -1).any(), "the case must contain goals against to test anything"
+
+
+def test_total_gap_sums_the_rate_differences_and_the_length_error():
+    # cell 1: ours 0.30 / 0.10 / 0.60 over 100 steps against GRF 0.20 / 0.20 / 0.60 over 80:
+    # |0.10| + |-0.10| + |100/80 - 1| = 0.45; cell 2 without GRF does not count
+    ours = calibration.cell_stats(30, 10, 100, 100.0)
+    grf = calibration.cell_stats(20, 20, 100, 80.0)
+    cells = [{"verdict": calibration.verdict(ours, grf, 0.1, 0.25)}, {"verdict": None}]
+    assert calibration.total_gap(cells) == pytest.approx(0.45)
+    assert calibration.total_gap([{"verdict": None}]) is None
