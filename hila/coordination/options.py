@@ -68,6 +68,19 @@ def improve_policy(total: np.ndarray, total_sq: np.ndarray, count: np.ndarray, p
     -------
     int array (S,): the improved policy (a new array).
     """
+    total, total_sq, count, policy = _checked_stats(total, total_sq, count, policy, z, min_count)
+    n = np.maximum(count, 1.0)
+    q = total / n
+    sd = np.sqrt(np.maximum(total_sq / n - q * q, 0.0))
+    lcb = np.where(count >= min_count, q - z * sd / np.sqrt(n), -np.inf)
+    best = lcb.argmax(axis=1)
+    rows = np.arange(policy.size)
+    better = lcb[rows, best] > q[rows, policy]
+    return np.where(better, best, policy).astype(policy.dtype)
+
+
+def _checked_stats(total, total_sq, count, policy, z, min_count):
+    """:func:`improve_policy`'s arguments as arrays, or ValueError saying what is allowed."""
     total, total_sq, count = (np.asarray(x, dtype=np.float64) for x in (total, total_sq, count))
     policy = np.asarray(policy)
     if total.ndim != 2 or total.shape != total_sq.shape or total.shape != count.shape:
@@ -84,14 +97,7 @@ def improve_policy(total: np.ndarray, total_sq: np.ndarray, count: np.ndarray, p
         raise ValueError(f"z must be a number > 0, got {z!r}")
     if isinstance(min_count, bool) or not isinstance(min_count, (int, np.integer)) or min_count < 2:
         raise ValueError(f"min_count must be an integer >= 2, got {min_count!r}")
-    n = np.maximum(count, 1.0)
-    q = total / n
-    sd = np.sqrt(np.maximum(total_sq / n - q * q, 0.0))
-    lcb = np.where(count >= min_count, q - z * sd / np.sqrt(n), -np.inf)
-    best = lcb.argmax(axis=1)
-    rows = np.arange(S)
-    better = lcb[rows, best] > q[rows, policy]
-    return np.where(better, best, policy).astype(policy.dtype)
+    return total, total_sq, count, policy
 
 
 def holder_state(tabular: np.ndarray) -> np.ndarray:
