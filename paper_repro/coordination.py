@@ -88,6 +88,7 @@ from pathlib import Path
 
 from hila.coordination import MODES
 from hila.coordination.ppo_config import FAST_NUM_ENVS, FAST_PPO
+from paper_repro.coordination_floor import render_floor, summarize_floor
 from paper_repro.coordination_layered import render_layered, summarize_layered
 from paper_repro.coordination_report import (
     plot_curves,
@@ -143,6 +144,32 @@ PROFILES["paper"] = {**PROFILES["default"], "learners": [], "curve_points": 50, 
                              "n_envs": FAST_NUM_ENVS, "curve_points": 50, "ppo_kwargs": dict(FAST_PPO),
                              "timesteps": dict(PAPER_BUDGETS)}}
 
+#: PPO keywords of ``--profile scoring``: the throughput setup, but four times the gradient
+#: steps (8 minibatches), SB3's default step size, and the paper's discount per frame
+#: (0.993) turned into one per decision of 4 frames.
+SCORING_FRAME_SKIP = 4
+SCORING_PPO = {**FAST_PPO, "n_minibatches": 8, "learning_rate": 3e-4, "gamma": 0.993 ** SCORING_FRAME_SKIP}
+#: What ``--profile scoring`` changes from the paper's setup, as the report lists it.
+SCORING_DEVIATIONS = [
+    f"frame skip {SCORING_FRAME_SKIP}: a decision holds for {SCORING_FRAME_SKIP} env frames "
+    "(`make_sb3_vec(frame_skip=4)`); the paper's agents decide every frame",
+    "discount 0.993 per frame, i.e. 0.993^4 = 0.9723 per decision (Table 1: 0.993 per decision)",
+    "learning rate 3e-4, SB3's default (Table 1: 8e-5)",
+    "128 envs, 32 steps per env per rollout, 8 minibatches of 512 decisions, 4 epochs "
+    "(GRF's run_ppo2.py: 8 envs, 128 steps, 8 minibatches of 128)",
+    "2M env frames on every drill (the paper: 250k on 1 v 1 and 3 v 1, 2M on 2 v 1), per agent for "
+    "`independent_with_bots`",
+    "the GRF-modelled world (`calibrated=True` with `GRF_PHYSICS`) for the learners and both baselines",
+    "observation `simple` (the paper: the minimap), reward scoring plus GRF's checkpoints, as in "
+    "every PPO profile",
+]
+PROFILES["scoring"] = {**PROFILES["paper"], "world": "grf", "curve_points": 20,
+                       "timesteps": {d: 2_000_000 for d in DRILLS},
+                       "ppo": {"drills": list(DRILLS), "modes": list(MODES), "obs": ["simple"], "seeds": 5,
+                               "n_envs": FAST_NUM_ENVS, "curve_points": 20, "ppo_kwargs": dict(SCORING_PPO),
+                               "timesteps": {d: 2_000_000 for d in DRILLS}, "world": "grf",
+                               "frame_skip": SCORING_FRAME_SKIP, "deviations": list(SCORING_DEVIATIONS)}}
+
 _TABULAR_KEYS = ("alpha", "gamma", "initial_value", "epsilon_start", "epsilon_end", "epsilon_fraction",
                  "rewards", "n_envs", "curve_points", "eval_episodes", "eval_seed", "partial")
 
@@ -160,7 +187,8 @@ def runs(profile: dict) -> list[Run]:
                     config = {"drill": drill, "mode": mode, "learner": "ppo", "obs": obs,
                               "timesteps": int(ppo["timesteps"][drill]), "n_envs": ppo["n_envs"],
                               "curve_points": ppo["curve_points"], "eval_episodes": profile["eval_episodes"],
-                              "ppo_kwargs": ppo["ppo_kwargs"], "partial": profile["partial"]}
+                              "ppo_kwargs": ppo["ppo_kwargs"], "partial": profile["partial"],
+                              **_non_default(ppo, world="classic", frame_skip=1)}
                     out += [Run(NAME, config, s) for s in range(int(ppo["seeds"]))]
     sens = profile.get("sensitivity")
     if sens:
@@ -174,6 +202,12 @@ def runs(profile: dict) -> list[Run]:
 
 _LAYERED_KEYS = ("world", "rounds", "frames", "n_envs", "decision_steps", "explore", "z", "min_count",
                  "eval_episodes")
+
+
+def _non_default(d: dict, **defaults) -> dict:
+    """The keys of ``defaults`` that ``d`` sets to something else (run configs name only those,
+    so the records of runs without them stay what they were)."""
+    return {k: d[k] for k, v in defaults.items() if d.get(k, v) != v}
 
 
 def _layered_runs(profile: dict) -> list[Run]:
@@ -203,7 +237,7 @@ def _tabular_runs(profile: dict, modes: list[str], extra: dict) -> list[Run]:
                           "timesteps": int(profile["timesteps"][drill]), **extra}
                 out += [Run(NAME, config, s) for s in range(int(profile["seeds"]))]
     ev = {"eval_episodes": profile["eval_episodes"], "eval_seed": profile["eval_seed"], "mode": "baseline",
-          "obs": "tabular", **extra}
+          "obs": "tabular", **_non_default(profile, world="classic"), **extra}
     for drill in profile["drills"]:
         out += [Run(NAME, {**ev, "drill": drill, "learner": "random"}, s)
                 for s in range(int(profile["baseline_seeds"]))]
@@ -260,7 +294,11 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
     layered = summarize_layered(pairs, out_dir)
     if layered:
         csvs = [*csvs, "coordination_layered.csv"]
-    return {"layered": layered, "drills": profile["drills"], "modes": profile["modes"], "groups": groups,
+    floor = summarize_floor(main, out_dir)
+    if floor:
+        csvs = [*csvs, "coordination_floor.csv"]
+    return {"layered": layered, "floor": floor,
+            "deviations": list((profile.get("ppo") or {}).get("deviations", [])), "drills": profile["drills"], "modes": profile["modes"], "groups": groups,
             "baselines": baselines, "verdicts": verdicts(groups), "figures": figures, "csv": csvs,
             "rules": rules_table(pairs, (profile.get("sensitivity") or {}).get("modes", [])),
             "definitions": {k: profile[k] for k in ("smooth", "tail", "tol", "threshold", "curve_points",
@@ -269,5 +307,5 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
 
 def report_section(summary: dict) -> str:
     """Markdown: the paper's numbers beside ours, the verdicts on its conclusions, the rules table."""
-    return (render_section(summary) + render_layered(summary.get("layered", []))
-            + render_rules(summary.get("rules", [])))
+    return (render_section(summary) + render_floor(summary.get("floor", []), summary.get("deviations", []))
+            + render_layered(summary.get("layered", [])) + render_rules(summary.get("rules", [])))

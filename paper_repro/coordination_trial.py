@@ -180,10 +180,23 @@ def evaluate_bots(drill: str, episodes: int, seed: int, **env_kwargs: Any) -> np
     return ret
 
 
+def world_of(config: dict) -> str:
+    """The config's ``world`` (default ``"classic"``), checked against :data:`WORLDS`."""
+    world = config.get("world", "classic")
+    if not isinstance(world, str) or world not in WORLDS:
+        raise ValueError(f"config['world'] must be one of {tuple(WORLDS)}, got {world!r}")
+    return world
+
+
+def env_of(config: dict) -> dict[str, Any]:
+    """The :func:`soccer2d.make_vec` keywords of a run's world and episode rules."""
+    return {**WORLDS[world_of(config)], **RULES[rules_of(config)]}
+
+
 def _baseline(config: dict, seed: int) -> dict:
     drill, episodes, eval_seed = config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0)
     rules_name = rules_of(config)
-    rules = RULES[rules_name]
+    rules = env_of(config)
     if config["learner"] == "bots":
         returns = evaluate_bots(drill, episodes, eval_seed, **rules)
     else:  # a fresh table acting greedily = uniformly random actions (ties broken by its rng)
@@ -203,7 +216,7 @@ def _tabular(config: dict, seed: int) -> dict:
     total = steps * n_envs
     kwargs = _learner_kwargs(config, steps)
     rules_name = rules_of(config)
-    rules = RULES[rules_name]
+    rules = env_of(config)
     env_kwargs = {"rewards": config["rewards"], **rules}
     learner_seed, env_seed = np.random.SeedSequence(seed).spawn(2)
     players = scenario_players(drill)
@@ -254,7 +267,7 @@ def _ppo(config: dict, seed: int) -> dict:
                        obs=config["obs"], n_envs=_int(config, "n_envs"),
                        curve_points=_int(config, "curve_points"),
                        eval_episodes=_int(config, "eval_episodes"),
-                       ppo_kwargs=config.get("ppo_kwargs"), env_kwargs=RULES[rules_of(config)] or None,
+                       ppo_kwargs=config.get("ppo_kwargs"), env_kwargs=_ppo_env(config),
                        partial=(PARTIAL_TEAMS if config.get("partial") and config["drill"] == "academy_3_vs_1"
                                 and config["mode"] == "independent_with_bots" else None))
     # a window without an episode end is NaN there; JSON has no NaN, the record says None
@@ -263,14 +276,20 @@ def _ppo(config: dict, seed: int) -> dict:
     return record
 
 
+def _ppo_env(config: dict) -> dict[str, Any] | None:
+    """A PPO run's env keywords: world, rules and, if the config sets one, ``frame_skip``."""
+    env = env_of(config)
+    if "frame_skip" in config:
+        env["frame_skip"] = _int(config, "frame_skip")
+    return env or None
+
+
 def _options(config: dict, seed: int) -> dict:
     """The layered option team (:func:`hila.coordination.options.train_option_team`)."""
     from hila.coordination.options import train_option_team
     rules_name = rules_of(config)
-    world = config.get("world", "classic")
-    if not isinstance(world, str) or world not in WORLDS:
-        raise ValueError(f"config['world'] must be one of {tuple(WORLDS)}, got {world!r}")
-    env_kwargs = {**WORLDS[world], **RULES[rules_name]}
+    world = world_of(config)
+    env_kwargs = env_of(config)
     record = train_option_team(
         config["drill"], seed=seed, rounds=_int(config, "rounds"), frames=_int(config, "frames"),
         n_envs=_int(config, "n_envs"), decision_steps=_int(config, "decision_steps"),

@@ -415,6 +415,26 @@ class VecEnv:
         self._claimed[idx] = 0
         self._done[idx] = False
 
+    def episode_rows(self, idx: np.ndarray) -> dict[str, Any]:
+        """A copy of everything envs ``idx`` carry from step to step (for :meth:`put_episode_rows`).
+
+        That is their :class:`WorldState`, the checkpoints claimed and, for ``minimap``,
+        the stacked frames: putting it back undoes any steps taken since.
+        """
+        idx = np.asarray(idx, dtype=np.int64)
+        rows: dict[str, Any] = {"state": self.state.take(idx), "claimed": self._claimed[idx].copy()}
+        if self._stack is not None:
+            rows["stack"] = self._stack[idx].copy()
+        return rows
+
+    def put_episode_rows(self, idx: np.ndarray, rows: dict[str, Any]) -> None:
+        """Put back what :meth:`episode_rows` copied for the same envs ``idx``."""
+        idx = np.asarray(idx, dtype=np.int64)
+        self.state.put(idx, rows["state"])
+        self._claimed[idx] = rows["claimed"]
+        if "stack" in rows:
+            self._stack[idx] = rows["stack"]
+
     def reset(self, seed: Optional[int] = None) -> tuple[np.ndarray, dict]:
         """Reset every env. Returns (obs (B, N, ...), info)."""
         if seed is None:

@@ -45,6 +45,14 @@ observation is the first one of the next episode (SB3's same-step reset).
 :meth:`episode_log` lists every finished episode with the env frame count
 at its end.
 
+Frame skip: ``frame_skip=k`` makes one SB3 step play k env frames with the same
+actions (the Atari practice, e.g. Mnih et al. 2015; the coordination paper's drills
+leave the decision rate open). The reward is the sum over those frames; an env whose
+episode ends at frame j < k stops there: the engine resets it with the others'
+next frame, and it is put back to its first state after each remaining frame, so its
+next episode starts at the next SB3 step and no frame of it is played with the old
+action. :attr:`frames` counts the frames played, so it grows by at most ``k B`` a step.
+
 Seeding: ``seed(s)`` (which SB3's ``PPO(seed=s)`` calls) or ``make_sb3_vec(seed=s)``
 gives soccer env ``b`` the seed ``s + b`` at the next ``reset()``, as
 :meth:`soccer2d.env.VecEnv.reset` does.
@@ -100,7 +108,7 @@ def __getattr__(name: str) -> Any:
 def make_sb3_vec(scenario: str = "academy_3_vs_1", num_envs: int = 8, *, layout: str,
                  seed: Optional[int] = None, controlled: Optional[Sequence[int]] = None,
                  obs: str = "simple", rewards: str = "scoring", agent_index: bool = False,
-                 channels_first: bool = True, **config: Any) -> Any:
+                 channels_first: bool = True, frame_skip: int = 1, **config: Any) -> Any:
     """Build the SB3 ``VecEnv`` adapter over ``num_envs`` soccer envs (see the module docstring).
 
     Parameters
@@ -120,6 +128,9 @@ def make_sb3_vec(scenario: str = "academy_3_vs_1", num_envs: int = 8, *, layout:
         ``agents`` layout only: append the player's one-hot index.
     channels_first : bool
         ``minimap`` only: (C, H, W) rather than soccer2d's (H, W, C).
+    frame_skip : int
+        Env frames one SB3 step plays with the same actions (default 1; see
+        "Frame skip" in the module docstring).
     **config
         Other :class:`~soccer2d.env.VecEnv` keywords (``academy_rule``,
         ``time_limit``, scenario, pitch and physics keys).
@@ -131,7 +142,7 @@ def make_sb3_vec(scenario: str = "academy_3_vs_1", num_envs: int = 8, *, layout:
     """
     return sb3_vec_env_class()(scenario, num_envs, layout=layout, seed=seed, controlled=controlled,
                                obs=obs, rewards=rewards, agent_index=agent_index,
-                               channels_first=channels_first, **config)
+                               channels_first=channels_first, frame_skip=frame_skip, **config)
 
 
 def scoring_return(goal: np.ndarray, team: int) -> np.ndarray:
@@ -157,7 +168,7 @@ class _Adapter:
 
     def __init__(self, scenario: str, num_envs: int, *, layout: str, seed: Optional[int],
                  controlled: Optional[Sequence[int]], obs: str, rewards: str, agent_index: bool,
-                 channels_first: bool, **config: Any) -> None:
+                 channels_first: bool, frame_skip: int = 1, **config: Any) -> None:
         from gymnasium import spaces
 
         from .gym_env import agent_observation_space
@@ -171,6 +182,9 @@ class _Adapter:
             if key in config:
                 raise TypeError(f"make_sb3_vec does not take {key!r}: the adapter uses GRF actions "
                                 f"with same-step auto-reset over num_envs envs")
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) or frame_skip < 1:
+            raise ValueError(f"frame_skip must be an integer >= 1 (env frames per SB3 step), "
+                             f"got {frame_skip!r}")
         if agent_index and layout != "agents":
             raise ValueError(f"agent_index is only for layout='agents', got layout={layout!r}")
         vec = VecEnv(scenario, num_envs, seed=seed,
@@ -190,6 +204,7 @@ class _Adapter:
         self.channels_first = bool(channels_first) and obs == "minimap"
         self.team = int(vec.agent_team[0])
         self.render_mode = None
+        self.frame_skip = int(frame_skip)
         self.frames = 0
         B = vec.num_envs
         self._ret = np.zeros(B)
@@ -279,19 +294,22 @@ class _Adapter:
         if self._actions is None:
             raise RuntimeError("step_wait() needs a step_async(actions) first")
         actions, self._actions = self._actions, None
-        obs, rewards, terminated, truncated, info = self.vec.step(actions)
-        B = self.vec.num_envs
-        self.frames += B
-        r = rewards[:, 0].astype(np.float32)
-        done = info["done"]
+        if self.frame_skip == 1:
+            obs, rewards, terminated, truncated, info = self.vec.step(actions)
+            self.frames += self.vec.num_envs
+            r = rewards[:, 0].astype(np.float32)
+            done, timeout = info["done"], truncated & ~terminated
+            self._score += scoring_return(info["goal"], self.team)
+            self._len += 1
+            final_obs = info.get("final_obs")
+        else:
+            obs, r, done, timeout, final_obs = self._skip_frames(actions)
         self._ret += r
-        self._score += scoring_return(info["goal"], self.team)
-        self._len += 1
         # .tolist() gives Python bools in one call (a bool() per numpy scalar is ~8x slower)
         infos: list[dict[str, Any]] = [{"TimeLimit.truncated": t}
-                                       for t in self._expand(truncated & ~terminated).tolist()]
+                                       for t in self._expand(timeout).tolist()]
         if done.any():
-            final = self.convert(info["final_obs"])
+            final = self.convert(final_obs)
             per = self.n_players if self.layout == "agents" else 1
             for b in np.flatnonzero(done).tolist():
                 episode = {"r": float(self._ret[b]), "l": int(self._len[b]),
@@ -306,6 +324,48 @@ class _Adapter:
                 self._log["env"].append(b)
             self._ret[done], self._score[done], self._len[done] = 0.0, 0.0, 0
         return self.convert(obs), self._expand(r), self._expand(done.copy()), infos
+
+    def _skip_frames(self, actions: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Play ``frame_skip`` frames with ``actions``; an env whose episode ends stops there.
+
+        The engine steps every env at once, so an env that ended at frame j < k (and was
+        reset by the engine) is put back to its first state after each later frame
+        (:meth:`soccer2d.env.VecEnv.episode_rows`): its next episode starts at the next
+        SB3 step, as if it had waited. Returns ``obs``, the summed reward (B,), ``done``,
+        ``timeout`` (ended by the time limit) and the ended envs' last observations.
+        """
+        vec, B = self.vec, self.vec.num_envs
+        total = np.zeros(B, dtype=np.float32)
+        live = np.ones(B, dtype=bool)
+        done = np.zeros(B, dtype=bool)
+        timeout = np.zeros(B, dtype=bool)
+        final_obs: Optional[np.ndarray] = None
+        waiting: Optional[np.ndarray] = None          # envs reset in this step, held at their start
+        held: dict[str, Any] = {}
+        held_obs: Optional[np.ndarray] = None
+        for _ in range(self.frame_skip):
+            obs, rewards, terminated, truncated, info = vec.step(actions)
+            if waiting is not None:
+                vec.put_episode_rows(waiting, held)
+                obs[waiting] = held_obs
+            total += np.where(live, rewards[:, 0], 0.0).astype(np.float32)
+            self._score += np.where(live, scoring_return(info["goal"], self.team), 0.0)
+            self._len += live
+            self.frames += int(live.sum())
+            ended = info["done"] & live
+            if ended.any():
+                if final_obs is None:
+                    final_obs = np.zeros_like(info["final_obs"])
+                final_obs[ended] = info["final_obs"][ended]
+                done |= ended
+                timeout |= ended & truncated & ~terminated
+                live &= ~ended
+                waiting = np.flatnonzero(done)
+                held = vec.episode_rows(waiting)
+                held_obs = obs[waiting].copy()
+            if not live.any():
+                break
+        return obs, total, done, timeout, final_obs
 
     def episode_log(self) -> dict[str, np.ndarray]:
         """Every finished episode, in order of its end.

@@ -134,6 +134,11 @@ class WorldState:
             index = slice(int(index), int(index) + 1)
         return WorldState(**{f.name: getattr(self, f.name)[index].copy() for f in fields(self)})
 
+    def put(self, index: np.ndarray, sub: "WorldState") -> None:
+        """Overwrite envs ``index`` (int array) with the batch ``sub`` (one row per index)."""
+        for f in fields(self):
+            getattr(self, f.name)[index] = getattr(sub, f.name)
+
     def assign(self, mask: np.ndarray, other: "WorldState") -> None:
         """Overwrite envs where ``mask`` (B,) is True with the same envs of ``other``."""
         for f in fields(self):

@@ -97,13 +97,23 @@ class PPOTeam:
         model.set_logger(Logger(folder=None, output_formats=[]))
         return model
 
+    @property
+    def frame_skip(self) -> int:
+        """Env frames per decision (``env_kwargs["frame_skip"]``, default 1)."""
+        return int(self.env_kwargs.get("frame_skip", 1))
+
     def rollouts(self, timesteps: int) -> int:
         """Rollouts (PPO updates) needed for at least ``timesteps`` env frames per learner."""
-        return max(1, math.ceil(timesteps / (self.models[0].n_steps * self.n_envs)))
+        per_rollout = self.models[0].n_steps * self.n_envs * self.frame_skip
+        return max(1, math.ceil(timesteps / per_rollout))
 
     def frames_per_learner(self, timesteps: int) -> int:
-        """Env frames each learner trains on for ``timesteps`` (rounded up to whole rollouts)."""
-        return self.rollouts(timesteps) * self.models[0].n_steps * self.n_envs
+        """Env frames each learner trains on for ``timesteps`` (rounded up to whole rollouts).
+
+        With frame skip k a rollout step is k frames, fewer for an env whose episode
+        ended inside it; this is the budget, the envs' ``frames`` what was played.
+        """
+        return self.rollouts(timesteps) * self.models[0].n_steps * self.n_envs * self.frame_skip
 
     def learn(self, timesteps: int) -> None:
         """Train every model on ``frames_per_learner(timesteps)`` env frames (the mode's way)."""
