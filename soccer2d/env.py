@@ -30,7 +30,7 @@ from . import physics, restarts
 from . import rng as rng_mod
 from ._jit import jit
 from .actions import commands, grf
-from .actions.grf import _grf_kernel, _magnet_kernel
+from .actions.grf import _grf_kernel, _magnet_kernel, spend_one_touch
 from .bots import _bot_kernel
 from .config import make_config
 from .controls import FIELDS, Controls, as_index, validate_controls
@@ -182,14 +182,16 @@ def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, 
                 shot_hold, shot_touch, team, is_gk, directions, is_dir, grf_prm[0], grf_prm[1],
                 grf_prm[2], grf_prm[3], grf_prm[4], grf_prm[5], grf_prm[6] > 0.5, move, c_sprint,
                 c_dribble, face, kick, kick_vel, kick_loft, tackle, catch, ball_pos, ball_vel,
-                ball_air, one_touch, one_touch_steps, grf_prm[7])
+                ball_air, one_touch, one_touch_steps)
     if grf_prm[6] > 0.5:
-        _magnet_kernel(ctrl, ctrl, pos, ball_pos, ball_vel, ball_owner, stun, team, is_gk, move, face)
+        _magnet_kernel(ctrl, ctrl, pos, ball_pos, ball_vel, ball_owner, stun, team, is_gk, move, face,
+                       one_touch)
     physics._step_kernel(pos, vel, facing, ball_pos, ball_vel, ball_owner, ball_air, last_touch,
                          score, step_count, cooldown, stun, pressure, sprint, dribble, keys,
                          counters, move, c_sprint, c_dribble, face, kick, kick_vel, kick_loft,
                          tackle, catch, team, is_gk, box_x_lo, box_x_hi, prm, ev_int[0],
                          ev_int[1], ev_int[2], ev_caught, ev_int[3], ev_int[4], ev_int[5])
+    spend_one_touch(ctrl, ev_int[3], one_touch, one_touch_steps)
     ended = 0
     if do_outcome:
         if _outcome_kernel(ev_int, ev_caught, team, _seg(ik, hi, _I_AGENT_TEAM),
@@ -359,8 +361,7 @@ class VecEnv:
         else:   # placeholders (the kernel skips the observation)
             slot, active, flip, obs_sc = np.zeros((N, P)), np.zeros(N), np.zeros(N), [1.0, 1.0]
         grf_prm = [geo.pitch.goal_width / 2.0, geo.pitch.half_length, ph.ball_decay, ph.dt,
-                   ph.max_kick_speed, ph.loft_steps_per_mps, 1.0 if ph.grf_controls else 0.0,
-                   ph.kickable_radius]
+                   ph.max_kick_speed, ph.loft_steps_per_mps, 1.0 if ph.grf_controls else 0.0]
         f_segments = [geo.params, grf_prm, A.prm, A.R, A.G, A.sign, A.home, geo.box_x_lo,
                       geo.box_x_hi, grf.DIRECTIONS, flip, obs_sc]
         i_segments = [geo.team, A.role, ctrl, bots, self._agent_team, active, slot,

@@ -149,3 +149,24 @@ def test_drill_baselines_prints_bots_and_random_on_the_same_episodes():
         r = rec[base]
         assert r["goal_for"] + r["goal_against"] <= 1.0
         assert r["mean"] == pytest.approx(r["goal_for"] - r["goal_against"], abs=1e-3)
+
+
+def test_ppo_ablation_undoes_one_deviation_and_pairs_the_difference_by_seed():
+    import numpy as np
+    import ppo_ablation as ab
+
+    base = ab.scoring_config("academy_1_vs_1")
+    assert base["frame_skip"] == 4 and base["world"] == "grf"
+    nf = ab.variant_config(base, "no_frame_skip")
+    assert nf["frame_skip"] == 1 and nf["ppo_kwargs"]["gamma"] == 0.993
+    assert nf["ppo_kwargs"]["learning_rate"] == base["ppo_kwargs"]["learning_rate"]  # merged, not replaced
+    assert ab.variant_config(base, "paper_lr")["ppo_kwargs"]["learning_rate"] == 8e-5
+    results = [{"drill": "d", "variant": "scoring", "seed": s, "returns": [1.0, 1.0]} for s in (0, 1)]
+    results += [{"drill": "d", "variant": "paper_lr", "seed": s, "returns": r}
+                for s, r in ((0, [0.0, 0.0]), (1, [1.0, 0.0]))]
+    out = ab.summarize(results, np.random.default_rng(0))["d"]
+    assert out["scoring"]["mean"] == 1.0 and "minus_scoring" not in out["scoring"]
+    assert out["paper_lr"]["mean"] == 0.25 and out["paper_lr"]["minus_scoring"] == -0.75
+    lo, hi = out["paper_lr"]["minus_scoring_ci"]
+    assert -1.0 <= lo <= hi <= 0.0
+    assert out["paper_lr"]["seed_means"] == [0.0, 0.5]

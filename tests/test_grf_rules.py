@@ -245,28 +245,84 @@ def _one_touch(actions, ball_at, **phys):
     return kicks, s
 
 
-def test_a_pass_pressed_without_the_ball_is_played_at_the_first_touch():
+def test_a_buffered_kick_is_asked_while_the_ball_is_loose_and_dropped_after_its_steps():
     from soccer2d.actions.grf import ONE_TOUCH_STEPS, SHORT_PASS
-    # pressed at step 1 with the ball 3 m away: no kick, the pass is buffered
+    # pressed at step 1 with the ball 3 m away: buffered, and asked (the physics plays it at
+    # his first touch), back to the teammate (-x)
     kicks, s = _one_touch([SHORT_PASS], [(3.0, 0.0)])
-    assert kicks == [] and s.one_touch[0, 0] == SHORT_PASS
-    assert s.one_touch_steps[0, 0] == ONE_TOUCH_STEPS
-    # then "right" for two steps, the ball put 0.5 m from him before step 3: kicked at step 3,
-    # back to the teammate (-x), and the buffer is spent
-    kicks, s = _one_touch([SHORT_PASS, RIGHT, RIGHT], [(3.0, 0.0), None, (0.5, 0.0)])
-    assert [k for k, _ in kicks] == [3] and kicks[0][1][0] < 0
-    assert s.one_touch[0, 0] == 0 and s.one_touch_steps[0, 0] == 0
-    # never in reach: the buffer lasts ONE_TOUCH_STEPS more steps, then is dropped
+    assert [k for k, _ in kicks] == [1] and kicks[0][1][0] < 0
+    assert s.one_touch[0, 0] == SHORT_PASS and s.one_touch_steps[0, 0] == ONE_TOUCH_STEPS
+    # no touch (the controls alone move nobody): asked every step, dropped after ONE_TOUCH_STEPS
     kicks, s = _one_touch([SHORT_PASS] + [RIGHT] * ONE_TOUCH_STEPS,
                           [(3.0, 0.0)] * (ONE_TOUCH_STEPS + 1))
-    assert kicks == [] and s.one_touch[0, 0] == 0 and s.one_touch_steps[0, 0] == 0
+    assert [k for k, _ in kicks] == list(range(1, ONE_TOUCH_STEPS + 1))
+    assert s.one_touch[0, 0] == 0 and s.one_touch_steps[0, 0] == 0
+    # not asked while somebody owns the ball
+    s, geo = world([(0.0, 0.0), (-20.0, 0.0), (3.0, 0.0)], [0, 0, 1])
+    s.ball_owner[0] = 2
+    assert not grf_controls(s, geo, np.array([0]), np.array([[SHORT_PASS]])).kick[0, 0]
+    assert s.one_touch[0, 0] == SHORT_PASS
+
+
+def _kickoff(actions, **kw):
+    """GRF-modelled 1 v 1 kick-off (the CM at (0, 0), the ball free 1.05 m ahead): per step
+    the ball's owner, the possession (``owned_team``), the ball's x and the CM's buffer."""
+    env = soccer2d.make_vec("academy_1_vs_1", 1, seed=0, calibrated=True, rules="academy",
+                            **GRF_PHYSICS, **kw)
+    env.reset()
+    out = []
+    for a in actions:
+        env.step(np.array([[a]]))
+        s = env.state
+        out.append((int(s.ball_owner[0]), int(s.owned_team[0]), float(s.ball_pos[0, 0]),
+                    int(s.one_touch[0, 0])))
+    return out
+
+
+def test_a_kick_pressed_at_kick_off_is_played_first_time_and_is_nobodys_possession():
+    # GRF 2.10.2 (benchmarks/peers/grf_first_touch_probe.py): a pass or a shot pressed at
+    # kick-off, then idle or a direction, leaves without ball_owned_team ever being set
+    from soccer2d.actions.grf import IDLE, SHORT_PASS, SHOT
+    for first, then, way in ((SHORT_PASS, IDLE, -1), (SHORT_PASS, RIGHT, -1), (SHOT, IDLE, 1)):
+        steps = _kickoff([first] + [then] * 7)
+        assert all(owner == -1 and owned == -1 for owner, owned, _, _ in steps), steps
+        assert way * (steps[-1][2] - 1.05) > 5.0                  # kicked: gone 5 m the pass/shot way
+        assert steps[-1][3] == 0                                  # the buffer is spent
+    # a direction alone collects the ball: possession
+    steps = _kickoff([RIGHT] * 3)
+    assert steps[-1][:2] == (0, 0)
+
+
+def test_a_buffered_kick_draws_him_to_the_ball_without_a_direction():
+    from soccer2d.actions.grf import IDLE, SHORT_PASS, _magnet_kernel
+    s, geo = world([(0.0, 0.0), (-20.0, 0.0), (30.0, 30.0)], [0, 0, 1])
+    s.ball_pos[0] = (0.0, 3.0)
+    c = grf_controls(s, geo, np.array([0]), np.array([[SHORT_PASS]]))
+    np.testing.assert_allclose(c.move[0, 0], [0.0, 1.0])         # forced magnet: straight at it
+    s.one_touch[0, 0] = 0                                         # without a buffer: no magnet
+    c = grf_controls(s, geo, np.array([0]), np.array([[IDLE]]))
+    np.testing.assert_array_equal(c.move[0, 0], [0.0, 0.0])
+    # a nearer opponent does not stop the forced magnet (it does stop the usual one)
+    s, geo = world([(0.0, 0.0), (-20.0, 0.0), (0.0, 4.0)], [0, 0, 1])
+    s.ball_pos[0] = (0.0, 3.0)
+    s.one_touch[0, 0] = SHORT_PASS
+    move, face = np.zeros((1, 1, 2)), np.zeros((1, 1, 2))
+    _magnet_kernel(np.array([0]), np.array([0]), s.pos, s.ball_pos, s.ball_vel, s.ball_owner,
+                   s.stun, geo.team, geo.is_gk, move, face, s.one_touch)
+    np.testing.assert_allclose(move[0, 0], [0.0, 1.0])
+    s.one_touch[0, 0] = 0
+    move[:] = [[[1.0, 0.0]]]
+    _magnet_kernel(np.array([0]), np.array([0]), s.pos, s.ball_pos, s.ball_vel, s.ball_owner,
+                   s.stun, geo.team, geo.is_gk, move, face, s.one_touch)
+    np.testing.assert_array_equal(move[0, 0], [1.0, 0.0])
 
 
 def test_a_buffered_shot_leaves_at_one_step_power():
     from soccer2d.actions.grf import SHOT, shot_power
     kicks, _ = _one_touch([SHOT, RIGHT], [(3.0, 0.0), (0.5, 0.0)])
-    assert [k for k, _ in kicks] == [2]
-    assert np.hypot(*kicks[0][1]) == pytest.approx(30 * (0.6 + 0.4 * shot_power(1)))
+    assert [k for k, _ in kicks] == [1, 2]
+    for _, v in kicks:
+        assert np.hypot(*v) == pytest.approx(30 * (0.6 + 0.4 * shot_power(1)))
 
 
 def test_the_one_touch_buffer_is_grf_controls_only():
@@ -376,9 +432,13 @@ def test_a_held_shot_goes_out_after_500_ms_at_more_power():
     assert kicks[0][1] == pytest.approx(30 * (0.6 + 0.4 * (540 / 940) ** 0.6), rel=1e-3)
 
 
-def test_a_shot_without_the_ball_is_not_buffered():
+def test_a_shot_without_the_ball_is_not_held_but_one_touch():
+    from soccer2d.actions.grf import shot_power
     kicks, s = _shot_controls(3, 8, owner=False)
-    assert kicks == [] and s.shot_hold[0, 0] == 0 and s.shot_touch[0, 0] == 0
+    assert s.shot_hold[0, 0] == 0 and s.shot_touch[0, 0] == 0     # no held shot
+    # the one-touch shot is asked every step while the ball is loose, at one-step power
+    assert [t for t, _ in kicks] == list(range(1, 9))
+    assert all(v == pytest.approx(30 * (0.6 + 0.4 * shot_power(1))) for _, v in kicks)
 
 
 def test_the_shot_buffer_is_grf_controls_only():

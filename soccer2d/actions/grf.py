@@ -90,9 +90,13 @@ SHOT_GAUGE_STEPS, SHOT_TOUCH_STEPS = 6, 2
 SHOT_BASE = 0.6
 #: GRF's one-touch buffer (``grf_controls``; ``HumanController``): a pass or shot pressed by a
 #: player without the ball is kept (GRF cancels the buffer after 2000 ms) and played as his
-#: first touch, when the free ball will be within his ``kickable_radius`` at the end of the step
-#: (both moving on at their velocities), or is his own; a buffered shot
-#: leaves at the power of a one-step press.
+#: first touch: the magnet takes him to the loose ball (``forceMagnet``, see
+#: :func:`_magnet_kernel`) and the physics kicks it once he is within ``kickable_radius``,
+#: before he owns it (so, as in GRF's ``ball_owned_team``, a first-time pass or shot is
+#: nobody's possession); a ball he owns plays it at once. A buffered shot leaves at the
+#: power of a one-step press. Measured on GRF 2.10.2 (``peers/grf_first_touch_probe.py``): a
+#: pass or a shot pressed at kick-off, then idle or a direction, is played within 3-6 steps
+#: and ``ball_owned_team`` stays -1 throughout; a direction alone gives possession.
 ONE_TOUCH_STEPS = 20
 
 
@@ -108,7 +112,7 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
                 ball_owner, shot_hold, shot_touch, team, is_gk, directions, is_dir,
                 goal_half_width, half_length, ball_decay, dt, max_kick, loft_k, grf_ctrl, move,
                 sprint, dribble, face, kick, kick_vel, kick_loft, tackle, catch, ball_pos, ball_vel,
-                ball_air, one_touch, one_touch_steps, kick_r):
+                ball_air, one_touch, one_touch_steps):
     B, N = actions.shape
     P = pos.shape[1]
     for b in range(B):
@@ -128,18 +132,16 @@ def _grf_kernel(actions, players, cols, pos, vel, facing, sticky_dir, sprint_sta
                     one_touch_steps[b, p] -= 1
                     if one_touch_steps[b, p] == 0:
                         one_touch[b, p] = 0
-                if one_touch[b, p] > 0:
-                    # In reach at the end of this step (both carried on by their velocities).
-                    d_ball = np.sqrt((pos[b, p, 0] + vel[b, p, 0] * dt - ball_pos[b, 0]
-                                      - ball_vel[b, 0] * dt) ** 2
-                                     + (pos[b, p, 1] + vel[b, p, 1] * dt - ball_pos[b, 1]
-                                        - ball_vel[b, 1] * dt) ** 2)
-                    if ball_owner[b] == p or (ball_owner[b] < 0 and ball_air[b] <= 0.0
-                                              and d_ball <= kick_r):
-                        ka = one_touch[b, p]         # played now, as if pressed with the ball
-                        one_shot, fired = ka == SHOT, True
+                if one_touch[b, p] > 0 and (ball_owner[b] == p
+                                            or (ball_owner[b] < 0 and ball_air[b] <= 0.0)):
+                    # Played as if pressed with the ball: at once if he owns it; at a loose
+                    # ball it is asked every step and the physics plays it at his first
+                    # touch, before he owns the ball (spend_one_touch then clears it).
+                    ka = one_touch[b, p]
+                    one_shot, fired = ka == SHOT, True
+                    shot_hold[b, p], shot_touch[b, p] = 0, 0
+                    if ball_owner[b] == p:
                         one_touch[b, p], one_touch_steps[b, p] = 0, 0
-                        shot_hold[b, p], shot_touch[b, p] = 0, 0
             if grf_ctrl and not one_shot:
                 # GRF's held shot: buffer while held (only by the ball's owner), command on release
                 # or after SHOT_GAUGE_STEPS, touch SHOT_TOUCH_STEPS later; losing the ball cancels.
@@ -228,8 +230,22 @@ MAGNET_LEAD_PER_M, MAGNET_MAX_LEAD = 1.0 / 6.0, 1.0
 
 
 @jit
+def spend_one_touch(players, kicker, one_touch, one_touch_steps):
+    """Clear the one-touch buffer of each of ``players`` whom the physics just saw kick.
+
+    ``kicker`` (B,) is the physics' kicker event of the step (-1: nobody kicked).
+    """
+    for b in range(kicker.shape[0]):
+        k = kicker[b]
+        if k >= 0:
+            for m in range(players.shape[0]):
+                if players[m] == k:
+                    one_touch[b, k], one_touch_steps[b, k] = 0, 0
+
+
+@jit
 def _magnet_kernel(players, cols, pos, ball_pos, ball_vel, ball_owner, stun, team, is_gk, move,
-                   face):
+                   face, one_touch):
     """GRF's magnet: a controlled player who is his team's man for a loose ball runs onto it.
 
     GRF steers the agent's player towards the ball while he is his team's
@@ -241,7 +257,10 @@ def _magnet_kernel(players, cols, pos, ball_pos, ball_vel, ball_owner, stun, tea
     diving keeper or a sliding player is no rival). Then his move and
     facing point at the ball's position ``min(d * MAGNET_LEAD_PER_M,
     MAGNET_MAX_LEAD)`` seconds ahead (straight-line, no decay); his speed mode
-    is his own.
+    is his own. A player with a buffered one-touch kick gets the magnet whatever
+    his stick and whoever is nearer: GRF's ``HumanController`` passes
+    ``forceMagnet`` while an action is buffered (``actionMode == 2``), and
+    ``_MovementCommand`` then sends him to the ball with full auto bias.
     """
     B, N = move.shape[0], players.shape[0]
     P = pos.shape[1]
@@ -251,11 +270,14 @@ def _magnet_kernel(players, cols, pos, ball_pos, ball_vel, ball_owner, stun, tea
         bx, by = ball_pos[b, 0], ball_pos[b, 1]
         for m in range(N):
             p, n = players[m], cols[m]
-            if is_gk[p] or (move[b, n, 0] == 0.0 and move[b, n, 1] == 0.0):
+            forced = one_touch[b, p] > 0
+            if is_gk[p] or (move[b, n, 0] == 0.0 and move[b, n, 1] == 0.0 and not forced):
                 continue
             d = np.sqrt((pos[b, p, 0] - bx) ** 2 + (pos[b, p, 1] - by) ** 2)
             nearest = True
             for q in range(P):
+                if forced:
+                    break
                 if q == p or (team[q] == team[p] and is_gk[q]) or stun[b, q] > 0:
                     continue
                 dq = np.sqrt((pos[b, q, 0] - bx) ** 2 + (pos[b, q, 1] - by) ** 2)
@@ -297,7 +319,7 @@ def grf_controls_into(s: WorldState, geo: Geometry, players: np.ndarray, actions
                 geo.pitch.half_length, ph.ball_decay, ph.dt, ph.max_kick_speed,
                 ph.loft_steps_per_mps, ph.grf_controls, c.move, c.sprint, c.dribble, c.face, c.kick,
                 c.kick_vel, c.kick_loft, c.tackle, c.catch, s.ball_pos, s.ball_vel, s.ball_air, s.one_touch,
-                s.one_touch_steps, ph.kickable_radius)
+                s.one_touch_steps)
     if ph.grf_controls:
-            _magnet_kernel(players, cols, s.pos, s.ball_pos, s.ball_vel, s.ball_owner, s.stun, geo.team,
-                       geo.is_gk, c.move, c.face)
+        _magnet_kernel(players, cols, s.pos, s.ball_pos, s.ball_vel, s.ball_owner, s.stun, geo.team,
+                       geo.is_gk, c.move, c.face, s.one_touch)
