@@ -4,7 +4,9 @@
         --gif docs/figures/ppo_1v1_grf.gif
 
 Trains the concurrent PPO team (``hila.coordination.ppo_team``; the throughput setup of
-``--profile paper``, or GRF's own with ``--setup grf``) on the drill, in soccer2d's
+``--profile paper``, GRF's own with ``--setup grf``, or ``--setup scoring``, the PPO of
+``--profile scoring`` with its deviations: frame skip 4, learning rate 3e-4, 8 minibatches,
+discount 0.993 per frame) on the drill, in soccer2d's
 default world (``--world classic``) or the GRF-modelled one (``--world grf``:
 ``calibrated=True`` with ``soccer2d.config.GRF_PHYSICS``), then plays ``--episodes``
 greedy evaluation episodes and prints one JSON object: the outcomes, the mean episode
@@ -35,7 +37,7 @@ def parse(argv=None) -> argparse.Namespace:
     ap.add_argument("--drill", default="academy_1_vs_1")
     ap.add_argument("--world", choices=sorted(WORLDS), default="grf")
     ap.add_argument("--timesteps", type=int, default=250_000)
-    ap.add_argument("--setup", choices=("fast", "grf"), default="fast")
+    ap.add_argument("--setup", choices=("fast", "grf", "scoring"), default="fast")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--gif", default=None)
@@ -53,22 +55,41 @@ def main(argv=None) -> int:
 
     import torch
     torch.set_num_threads(1)                            # as train_ppo: one core per process
-    n_envs, kw = (FAST_NUM_ENVS, dict(FAST_PPO)) if a.setup == "fast" else (GRF_NUM_ENVS, {})
+    from paper_repro.coordination import SCORING_FRAME_SKIP, SCORING_PPO
+    n_envs, kw = {"fast": (FAST_NUM_ENVS, dict(FAST_PPO)), "grf": (GRF_NUM_ENVS, {}),
+                  "scoring": (FAST_NUM_ENVS, dict(SCORING_PPO))}[a.setup]
+    skip = SCORING_FRAME_SKIP if a.setup == "scoring" else 1
+    env_kwargs = {**WORLDS[a.world], **({"frame_skip": skip} if skip > 1 else {})}
     team = build_ppo_team("concurrent", a.drill, seed=np.random.SeedSequence(a.seed), obs="simple",
-                          n_envs=n_envs, ppo_kwargs=kw, env_kwargs=WORLDS[a.world] or None)
+                          n_envs=n_envs, ppo_kwargs=kw, env_kwargs=env_kwargs or None)
     t0 = time.perf_counter()
     team.learn(a.timesteps)
     train_s = time.perf_counter() - t0
 
-    def policy(obs: np.ndarray) -> np.ndarray:          # (B, N, 115) -> (B, N) greedy actions
+    def greedy(obs: np.ndarray) -> np.ndarray:          # (B, N, 115) -> (B, N) greedy actions
         out = np.zeros(obs.shape[:2], dtype=np.int64)
         for model, (p,) in zip(team.models, team.drives):
             n = team.players.index(p)
             out[:, n] = model.predict(np.ascontiguousarray(obs[:, n]), deterministic=True)[0]
         return out
 
+    def held(env) -> callable:
+        """The greedy policy deciding every ``skip`` frames of each env's episode, as in training."""
+        state = {"act": None}
+
+        def policy(obs: np.ndarray) -> np.ndarray:
+            new = greedy(obs)
+            if state["act"] is None or skip == 1:
+                state["act"] = new
+            else:
+                decide = env.state.step % skip == 0          # frames played in the episode so far
+                state["act"][decide] = new[decide]
+            return state["act"].copy()
+        return policy
+
     E = a.episodes
     env = soccer2d.make_vec(a.drill, E, seed=1_000_000, obs="simple", **WORLDS[a.world])
+    policy = held(env)
     obs, _ = env.reset()
     names = env.roster.names
     running = np.ones(E, dtype=bool)
@@ -99,7 +120,7 @@ def main(argv=None) -> int:
         from soccer2d.render import record_episode
         film = soccer2d.make_vec(a.drill, 1, seed=1_000_000, obs="simple", autoreset=False,
                                  **WORLDS[a.world])
-        rec = record_episode(film, policy, 400, a.gif, every=4,
+        rec = record_episode(film, held(film), 400, a.gif, every=4,
                              title=f"PPO {a.timesteps // 1000}k, {a.drill}, {a.world}")
         out["gif"] = {"path": str(rec["path"]), "steps": rec["steps"], "score": rec["score"].tolist()}
     print(json.dumps(out))
