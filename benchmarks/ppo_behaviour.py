@@ -23,6 +23,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -73,7 +74,7 @@ def main(argv=None) -> int:
             out[:, n] = model.predict(np.ascontiguousarray(obs[:, n]), deterministic=True)[0]
         return out
 
-    def held(env) -> callable:
+    def held(env) -> Callable[[np.ndarray], np.ndarray]:
         """The greedy policy deciding every ``skip`` frames of each env's episode, as in training."""
         state = {"act": None}
 

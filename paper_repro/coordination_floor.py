@@ -31,25 +31,24 @@ FLOOR_OVER_RANDOM = 0.5
 
 def summarize_floor(pairs: Sequence[tuple[dict, dict]], out_dir: Path, *, seed: int = 0) -> list[dict]:
     """One row per (drill, mode) of PPO runs; writes ``coordination_floor.csv`` when there are any."""
-    base: dict[tuple[str, str], list[np.ndarray]] = {}
+    base: dict[tuple[str, str, str], list[np.ndarray]] = {}     # (learner, drill, world)
     runs: dict[tuple[str, str, str], list[np.ndarray]] = {}
     for c, r in pairs:
         if c.get("rules", "paper") != "paper":
             continue
         world = c.get("world", "classic")
         if c.get("mode") == "baseline":
-            base.setdefault((c["learner"], c["drill"] + "@" + world), []).append(np.asarray(r["eval_returns"]))
+            base.setdefault((c["learner"], c["drill"], world), []).append(np.asarray(r["eval_returns"]))
         elif c.get("learner") == "ppo":
             runs.setdefault((c["drill"], c["mode"], world), []).append(np.asarray(r["eval_returns"]))
     rng = np.random.default_rng(seed)
     rows = []
     for (drill, mode, world), evals in runs.items():
-        key = drill + "@" + world
-        if ("random", key) not in base or ("bots", key) not in base:
+        if ("random", drill, world) not in base or ("bots", drill, world) not in base:
             raise ValueError(f"{drill} ({world}): the floor needs the random and bots baselines of the "
                              f"same drill and world")
-        random_mean = float(np.concatenate(base[("random", key)]).mean())
-        bots_mean = float(np.concatenate(base[("bots", key)]).mean())
+        random_mean = float(np.concatenate(base[("random", drill, world)]).mean())
+        bots_mean = float(np.concatenate(base[("bots", drill, world)]).mean())
         lo_r, hi_r = nested_bootstrap_ci([e - random_mean for e in evals], rng)
         lo_b, hi_b = nested_bootstrap_ci([e - bots_mean for e in evals], rng)
         means = [float(e.mean()) for e in evals]
