@@ -1,4 +1,4 @@
-"""PPO training throughput (env timesteps/s) of every coordination mode and drill, two setups side by side; prints JSON.
+"""PPO training throughput (env timesteps/s) of every coordination mode and drill, the setups side by side; prints JSON.
 
 Setups (:data:`SETUPS`):
 
@@ -12,8 +12,13 @@ Setups (:data:`SETUPS`):
     :data:`hila.coordination.ppo_config.FAST_PPO` (see there for the choice), on ppo2's
     shared ``mlp`` (:mod:`hila.coordination.ppo_net`).
 
-Both keep the paper's Table 1 (lr 8e-5, entropy 0.01, gamma 0.993, clip 0.27), 4 epochs,
-GAE 0.95, value coefficient 0.5, max grad norm 0.5.
+``scoring``
+    What ``--profile scoring`` trains with: the ``fast`` envs with
+    ``paper_repro.coordination.SCORING_PPO`` (8 minibatches, learning rate 3e-4, discount
+    0.993 per frame) and frame skip 4, on the GRF-modelled drills.
+
+``today`` and ``fast`` keep the paper's Table 1 (lr 8e-5, entropy 0.01, gamma 0.993, clip
+0.27); all three 4 epochs, GAE 0.95, value coefficient 0.5, max grad norm 0.5.
 
 What is timed: ``team.learn(timesteps)`` of a freshly built team
 (:func:`hila.coordination.ppo_team.build_ppo_team`), no evaluation. ``timesteps_per_s``
@@ -64,17 +69,24 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__)))) 
 
 from hila.coordination import MODES  # noqa: E402
 from hila.coordination.ppo_config import FAST_NUM_ENVS, FAST_PPO, GRF_NUM_ENVS  # noqa: E402
+from paper_repro.coordination import SCORING_FRAME_SKIP, SCORING_PPO  # noqa: E402
+from paper_repro.coordination_trial import WORLDS  # noqa: E402
 
 DRILLS = ("academy_1_vs_1", "academy_2_vs_1", "academy_3_vs_1")
-#: The two setups: soccer envs per batch and ``ppo_kwargs``.
+#: The setups: soccer envs per batch, ``ppo_kwargs`` and the env's keywords.
 SETUPS: dict[str, dict[str, Any]] = {
-    "today": {"n_envs": GRF_NUM_ENVS, "ppo_kwargs": {"policy_kwargs": {}}},
-    "fast": {"n_envs": FAST_NUM_ENVS, "ppo_kwargs": dict(FAST_PPO)},
+    "today": {"n_envs": GRF_NUM_ENVS, "ppo_kwargs": {"policy_kwargs": {}}, "env_kwargs": {}},
+    "fast": {"n_envs": FAST_NUM_ENVS, "ppo_kwargs": dict(FAST_PPO), "env_kwargs": {}},
+    "scoring": {"n_envs": FAST_NUM_ENVS, "ppo_kwargs": dict(SCORING_PPO),
+                "env_kwargs": {**WORLDS["grf"], "frame_skip": SCORING_FRAME_SKIP}},
 }
+_FAST_ROLLOUT = FAST_PPO["n_steps"] * FAST_NUM_ENVS
 #: Frames trained per timed run (per learner): whole rollouts of each setup.
-TIMESTEPS = {"today": 8 * 128 * GRF_NUM_ENVS, "fast": 16 * FAST_PPO["n_steps"] * FAST_NUM_ENVS}
+TIMESTEPS = {"today": 8 * 128 * GRF_NUM_ENVS, "fast": 16 * _FAST_ROLLOUT,
+             "scoring": 16 * _FAST_ROLLOUT * SCORING_FRAME_SKIP}
 #: The minimap CNN is ~100x slower: shorter runs.
-MINIMAP_TIMESTEPS = {"today": 2 * 128 * GRF_NUM_ENVS, "fast": FAST_PPO["n_steps"] * FAST_NUM_ENVS}
+MINIMAP_TIMESTEPS = {"today": 2 * 128 * GRF_NUM_ENVS, "fast": _FAST_ROLLOUT,
+                     "scoring": _FAST_ROLLOUT * SCORING_FRAME_SKIP}
 SEED = 0
 PAPER_TIMESTEPS_PER_S = (185, 383)
 N_WORKERS = 2
@@ -90,7 +102,8 @@ def time_learn(drill: str, mode: str, setup: str, obs: str, timesteps: int) -> d
 
     cfg = SETUPS[setup]
     team = build_ppo_team(mode, drill, seed=np.random.SeedSequence(SEED), obs=obs,
-                          n_envs=cfg["n_envs"], ppo_kwargs=cfg["ppo_kwargs"])
+                          n_envs=cfg["n_envs"], ppo_kwargs=cfg["ppo_kwargs"],
+                          env_kwargs=cfg["env_kwargs"] or None)
     w0, c0 = time.perf_counter(), time.process_time()
     team.learn(timesteps)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -218,7 +231,8 @@ def describe_setups() -> dict[str, Any]:
         kw = {k: v for k, v in cfg["ppo_kwargs"].items() if k != "policy_kwargs"}
         net = ("SB3 MlpPolicy (separate 2x64 pi / vf)" if cfg["ppo_kwargs"].get("policy_kwargs") == {}
                else "ppo2 mlp (shared 2x64)")
-        out[name] = {"n_envs": cfg["n_envs"], "ppo_kwargs": kw, "network": net}
+        out[name] = {"n_envs": cfg["n_envs"], "ppo_kwargs": kw, "network": net,
+                     "env_kwargs": dict(cfg["env_kwargs"])}
     return out
 
 

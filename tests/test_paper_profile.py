@@ -123,3 +123,15 @@ def test_the_wall_time_estimate_by_hand():
         round((5875 / 2 + 180) / 120, 1)
     missing = bench.paper_profile_estimate({}, eval_s=0.0)["profile_modes"]
     assert missing["frames"] == 0 and len(missing["missing_rates"]) == 9
+
+
+def test_the_scoring_setup_times_what_the_scoring_profile_trains():
+    from paper_repro.coordination import PROFILES, SCORING_FRAME_SKIP, SCORING_PPO
+    bench = _bench()
+    desc = bench.describe_setups()["scoring"]
+    ppo = PROFILES["scoring"]["ppo"]
+    assert desc["env_kwargs"]["frame_skip"] == SCORING_FRAME_SKIP == ppo["frame_skip"]
+    assert desc["env_kwargs"]["calibrated"] is True and desc["ppo_kwargs"] == SCORING_PPO
+    assert desc["n_envs"] == ppo["n_envs"]
+    # whole rollouts: 16 of them, each SCORING_FRAME_SKIP frames a decision
+    assert bench.TIMESTEPS["scoring"] == SCORING_FRAME_SKIP * bench.TIMESTEPS["fast"]
