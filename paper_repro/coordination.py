@@ -68,7 +68,11 @@ Profiles (``PROFILES``):
     ``None``, or the PPO runs (``full`` and ``paper``): ``drills``, ``modes``, ``obs``,
     ``timesteps`` (per drill), ``n_envs``, ``seeds``, ``curve_points``, ``ppo_kwargs``
     (passed to :func:`hila.coordination.ppo.train_ppo`; ``{}`` = its defaults, the
-    paper's Table 1 and GRF's ``run_ppo2.py`` for the rest).
+    paper's Table 1 and GRF's ``run_ppo2.py`` for the rest); optionally ``world``
+    (:data:`paper_repro.coordination_trial.WORLDS`, default ``"classic"``), ``frame_skip``
+    (default 1) and ``deviations`` (the report's list of what differs from the paper).
+``world``
+    Optional: the world of the baseline runs (default ``"classic"``).
 
 The ``paper`` profile (``--profile paper``) is PPO at the paper's budgets and nothing
 else but the baselines: 1 v 1 250k timesteps, 2 v 1 2M, 3 v 1 250k (:data:`PAPER_BUDGETS`;
@@ -80,6 +84,11 @@ pairs (Tables 3, 4). It trains with the throughput setup of
 envs, :data:`~hila.coordination.ppo_config.FAST_PPO`), which keeps Table 1's constants.
 Wall time on 2 cores: ``benchmarks/ppo_throughput.py`` estimates it
 (``paper_profile_estimate``) from the measured training rates.
+
+The ``scoring`` profile (``--profile scoring``) is ``paper``'s PPO with the deviations of
+:data:`SCORING_DEVIATIONS` (frame skip 4, learning rate 3e-4, 8 minibatches, 2M frames on
+every drill) on the GRF-modelled drills, baselines included; its report adds the floor table
+(:mod:`paper_repro.coordination_floor`).
 """
 
 from __future__ import annotations

@@ -331,8 +331,8 @@ def run_trial(config: dict, seed: int) -> dict:
         ``curve_points``, ``eval_episodes``, ``eval_seed``; tabular learners also
         ``rewards``, ``alpha``, ``gamma``, ``epsilon_start``, ``epsilon_end``,
         ``epsilon_fraction`` (of the batched steps over which epsilon falls linearly),
-        ``initial_value`` and ``partial``; PPO ``ppo_kwargs``; optional ``rules``
-        (:data:`RULES`).
+        ``initial_value`` and ``partial``; PPO ``ppo_kwargs`` and optionally ``frame_skip``;
+        optional ``rules`` (:data:`RULES`) and ``world`` (:data:`WORLDS`, default ``"classic"``).
     seed : int
         ``SeedSequence(seed)`` spawns the learners' and the env's seeds.
     """
