@@ -306,8 +306,9 @@ def summarize(results: list[dict], profile: dict, out_dir: Path) -> dict:
     floor = summarize_floor(main, out_dir)
     if floor:
         csvs = [*csvs, "coordination_floor.csv"]
-    return {"layered": layered, "floor": floor,
-            "deviations": list((profile.get("ppo") or {}).get("deviations", [])), "drills": profile["drills"], "modes": profile["modes"], "groups": groups,
+    deviations = list((profile.get("ppo") or {}).get("deviations", []))
+    return {"layered": layered, "floor": floor, "deviations": deviations, "drills": profile["drills"],
+            "modes": profile["modes"], "groups": groups,
             "baselines": baselines, "verdicts": verdicts(groups), "figures": figures, "csv": csvs,
             "rules": rules_table(pairs, (profile.get("sensitivity") or {}).get("modes", [])),
             "definitions": {k: profile[k] for k in ("smooth", "tail", "tol", "threshold", "curve_points",

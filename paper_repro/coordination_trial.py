@@ -196,12 +196,12 @@ def env_of(config: dict) -> dict[str, Any]:
 def _baseline(config: dict, seed: int) -> dict:
     drill, episodes, eval_seed = config["drill"], _int(config, "eval_episodes"), _int(config, "eval_seed", 0)
     rules_name = rules_of(config)
-    rules = env_of(config)
+    world_rules = env_of(config)
     if config["learner"] == "bots":
-        returns = evaluate_bots(drill, episodes, eval_seed, **rules)
+        returns = evaluate_bots(drill, episodes, eval_seed, **world_rules)
     else:  # a fresh table acting greedily = uniformly random actions (ties broken by its rng)
         team = build("concurrent", drill, seed=seed)
-        returns = evaluate(team, episodes=episodes, seed=eval_seed, **rules)["returns"]
+        returns = evaluate(team, episodes=episodes, seed=eval_seed, **world_rules)["returns"]
     return {"rules": rules_name, "curve_t": [], "curve_reward": [], "player_curves": {},
             "eval_returns": [float(x) for x in returns], "timesteps": 0, "train_seconds": 0.0,
             "timesteps_per_s": 0.0, "obs": config["obs"], "learner": config["learner"],
@@ -216,8 +216,8 @@ def _tabular(config: dict, seed: int) -> dict:
     total = steps * n_envs
     kwargs = _learner_kwargs(config, steps)
     rules_name = rules_of(config)
-    rules = env_of(config)
-    env_kwargs = {"rewards": config["rewards"], **rules}
+    world_rules = env_of(config)
+    env_kwargs = {"rewards": config["rewards"], **world_rules}
     learner_seed, env_seed = np.random.SeedSequence(seed).spawn(2)
     players = scenario_players(drill)
     out: dict[str, Any] = {"player_curves": {}, "players": list(players), "rules": rules_name}
@@ -238,7 +238,7 @@ def _tabular(config: dict, seed: int) -> dict:
             by_player = dict(zip(players, teams))
             out["partial_evals"] = {
                 name: [float(x) for x in evaluate(combine([by_player[p] for p in ps]), episodes=episodes,
-                                                  seed=eval_seed, **rules)["returns"]]
+                                                  seed=eval_seed, **world_rules)["returns"]]
                 for name, ps in PARTIAL_TEAMS.items()}
         simulated = total * len(players)
     else:
@@ -248,7 +248,7 @@ def _tabular(config: dict, seed: int) -> dict:
         seconds = time.perf_counter() - t0
         curve_t, curve_reward = window_curve(history["timestep"], history["scoring"], total, points)
         simulated = total
-    returns = evaluate(team, episodes=episodes, seed=eval_seed, **rules)["returns"]
+    returns = evaluate(team, episodes=episodes, seed=eval_seed, **world_rules)["returns"]
     out.update({"curve_t": curve_t, "curve_reward": curve_reward,
                 "eval_returns": [float(x) for x in returns], "timesteps": total,
                 "train_seconds": seconds, "timesteps_per_s": simulated / max(seconds, 1e-9),

@@ -191,7 +191,7 @@ def _grf_step_kernel(actions, pos, vel, facing, ball_pos, ball_vel, ball_owner, 
                          counters, move, c_sprint, c_dribble, face, kick, kick_vel, kick_loft,
                          tackle, catch, team, is_gk, box_x_lo, box_x_hi, prm, ev_int[0],
                          ev_int[1], ev_int[2], ev_caught, ev_int[3], ev_int[4], ev_int[5])
-    spend_one_touch(ctrl, ev_int[3], one_touch, one_touch_steps)
+    spend_one_touch(ev_int[3], one_touch, one_touch_steps)
     ended = 0
     if do_outcome:
         if _outcome_kernel(ev_int, ev_caught, team, _seg(ik, hi, _I_AGENT_TEAM),

@@ -230,17 +230,16 @@ MAGNET_LEAD_PER_M, MAGNET_MAX_LEAD = 1.0 / 6.0, 1.0
 
 
 @jit
-def spend_one_touch(players, kicker, one_touch, one_touch_steps):
-    """Clear the one-touch buffer of each of ``players`` whom the physics just saw kick.
+def spend_one_touch(kicker, one_touch, one_touch_steps):
+    """Clear the one-touch buffer of the player the physics just saw kick, in every env.
 
-    ``kicker`` (B,) is the physics' kicker event of the step (-1: nobody kicked).
+    ``kicker`` (B,) is the physics' kicker event of the step (-1: nobody kicked); only
+    controlled players ever hold a buffer, so a bot's kick clears nothing.
     """
     for b in range(kicker.shape[0]):
         k = kicker[b]
         if k >= 0:
-            for m in range(players.shape[0]):
-                if players[m] == k:
-                    one_touch[b, k], one_touch_steps[b, k] = 0, 0
+            one_touch[b, k], one_touch_steps[b, k] = 0, 0
 
 
 @jit
@@ -275,9 +274,7 @@ def _magnet_kernel(players, cols, pos, ball_pos, ball_vel, ball_owner, stun, tea
                 continue
             d = np.sqrt((pos[b, p, 0] - bx) ** 2 + (pos[b, p, 1] - by) ** 2)
             nearest = True
-            for q in range(P):
-                if forced:
-                    break
+            for q in range(0 if forced else P):       # a forced magnet asks nobody
                 if q == p or (team[q] == team[p] and is_gk[q]) or stun[b, q] > 0:
                     continue
                 dq = np.sqrt((pos[b, q, 0] - bx) ** 2 + (pos[b, q, 1] - by) ** 2)
